@@ -1,0 +1,301 @@
+"""Refinement of an optimisation run's Pareto front (thesis section 8.3.3-8.3.4 and its recommendation).
+
+    python -m nasp_drake.refine runs/window/t0_3600s/seed_100 --sobol 256 --local 3 --box thesis
+    python -m nasp_drake.refine runs/window --sobol 128 --local 2 --box derived     # every run of a campaign
+
+Two steps, each writing its evaluated points next to the run's generations (``refine_sobol.csv``,
+``refine_local.csv``, same columns as a generation file) and merging them into the run's front
+(``front.csv`` is rewritten with the distinct feasible non-dominated individuals of the run's last
+generation and all refinement points; the front of the global search alone is kept as
+``front_global.csv``):
+
+1. **Sobol sample** of a refined box (scrambled, seeded: ``scipy.stats.qmc.Sobol``). ``--box thesis``:
+   thesis Table 8.13 for the longitudinal parameters and, with lateral motion, Table 8.14's row of
+   the run's launch time (its b is printed negative; our steepness is |b|). ``--box derived``: the
+   thesis's rule applied to this run: for each parameter the range of the individuals of all its
+   generations that reached the target altitude, widened by 10 % of that range on each side, with
+   the angle-of-attack nodes extended down to -1 deg (the lowest tabulated angle).
+2. **Local refinement** from ``--local K`` front members (the thesis recommends a local method
+   after the global search). Each member m is improved by an epsilon-constraint compass search:
+   minimise f1 subject to f2 <= f2(m) and the ascent being feasible, polling the 2n coordinate
+   neighbours of the current point in one batch (both cores), moving to the best improving one,
+   halving the step when none improves (initial step 5 % of the box, stop at 0.3 % or after
+   ``--local-iterations`` polls). Derivative-free because the objectives are piecewise smooth
+   in the nodes and jump at the termination events; a gradient method would need smoothing.
+
+The run's own problem (scenario, target orbit, bounds, masses, settings) is read back from its
+``checkpoint.pkl``, so the refinement flies exactly the ascents the optimiser flew.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import pickle
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .decision import TABLE_8_13
+
+#: thesis Table 8.14: refined lateral box per launch time [s]: delta_i0 [deg], b [-] (printed negative), x_half [-]
+TABLE_8_14 = {
+    0: ((-4.0, 4.0), (-5.0, -2.0), (0.2, 0.8)), 1800: ((5.0, 25.0), (-5.0, -2.0), (0.6, 0.9)),
+    -1800: ((-20.0, -10.0), (-3.0, -2.0), (0.6, 0.8)), 3600: ((10.0, 44.9), (-4.0, -2.0), (0.6, 0.9)),
+    -3600: ((-44.9, -10.0), (-4.0, -2.0), (0.6, 0.9)), 7200: ((30.0, 44.9), (-4.0, -2.0), (0.6, 0.8)),
+    -7200: ((-44.9, -25.0), (-3.0, -2.0), (0.7, 0.9)),
+}
+TARGET_ALTITUDE_REASON = "target_altitude_reached"
+
+
+class RefineError(Exception):
+    """A run the refinement cannot work on (the message says why)."""
+
+
+def load_problem(run_dir: Path):
+    """The run's AscentProblem, from its checkpoint (the exact scenario and bounds it was optimised with)."""
+    from .problem import AscentProblem
+
+    path = Path(run_dir) / "checkpoint.pkl"
+    if not path.exists():
+        raise RefineError(f"{run_dir}: no checkpoint.pkl (not a run directory of python -m nasp_drake.optimize)")
+    with open(path, "rb") as fh:
+        state = pickle.load(fh)
+    return state["population"].problem.extract(AscentProblem)
+
+
+def thesis_box(problem) -> tuple[np.ndarray, np.ndarray]:
+    """Table 8.13 (+ Table 8.14's row for the run's launch time when lateral), in the problem's layout."""
+    bounds = dict(TABLE_8_13)
+    if problem.lateral:
+        t0 = int(round(problem.scenario.launch_time_s))
+        if t0 not in TABLE_8_14:
+            raise RefineError(f"thesis Table 8.14 has no box for t0 = {t0} s (it has {sorted(TABLE_8_14)}); "
+                              f"use --box derived")
+        di, b, xh = TABLE_8_14[t0]
+        bounds.update(delta_i0_deg=di, steepness=(abs(b[1]), abs(b[0])), x_half=xh)
+    lower = np.array([bounds[n][0] for n in problem.names], dtype=float)
+    upper = np.array([bounds[n][1] for n in problem.names], dtype=float)
+    return lower, upper
+
+
+def derived_box(problem, individuals: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """The thesis's rule (8.3.4): orbit-reaching individuals' range +- 10 %, alpha nodes down to -1 deg."""
+    reached = individuals[individuals["termination_reason"] == TARGET_ALTITUDE_REASON]
+    if reached.empty:
+        raise RefineError("no individual of this run reached the target altitude: the derived box is undefined "
+                          "(use --box thesis)")
+    x = reached[list(problem.names)].to_numpy(dtype=float)
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    pad = 0.1 * (hi - lo)
+    lower, upper = lo - pad, hi + pad
+    for k, name in enumerate(problem.names):
+        if name.startswith("alpha_"):
+            lower[k] = min(lower[k], -1.0)
+        if name.startswith("gamma_") or name in ("max_equivalence_ratio",):
+            lower[k] = max(lower[k], 0.0)
+        if name == "steepness":
+            lower[k] = max(lower[k], 1e-3)
+        if name == "x_half":
+            lower[k], upper[k] = max(lower[k], 0.01), min(upper[k], 0.99)
+    return lower, upper
+
+
+def evaluate_points(problem, points: np.ndarray) -> pd.DataFrame:
+    """Fly ``points`` (rows in the problem's layout) on the fast path; a generation-file-like table."""
+    from .simulation.evaluate import evaluate_batch
+
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    decisions = [problem._decode(x) for x in points]
+    valid = [d for d in decisions if d is not None]
+    results = iter(evaluate_batch(valid, problem.scenario, problem.vehicle) if valid else [])
+    rows = []
+    for x, d in zip(points, decisions):
+        r = next(results) if d is not None else None
+        row = dict(zip(problem.names, map(float, x)))
+        if r is None:
+            row.update(f1=1.0, f2=1.0, termination_reason="invalid_decision", payload_kg=0.0, failed=True)
+        else:
+            row.update(f1=float(r.f1), f2=float(r.f2), termination_reason=r.termination_reason,
+                       payload_kg=float(r.payload_kg), failed=bool(r.failed))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def is_feasible(table: pd.DataFrame) -> np.ndarray:
+    ok = (table["termination_reason"] == TARGET_ALTITUDE_REASON).to_numpy().copy()
+    if "failed" in table.columns:
+        ok &= ~table["failed"].astype(str).str.lower().isin(("true", "1")).to_numpy()
+    return ok
+
+
+def sobol_points(lower, upper, n: int, seed: int) -> np.ndarray:
+    from scipy.stats import qmc
+
+    if n < 1:
+        raise RefineError(f"--sobol must be at least 1, got {n}")
+    sampler = qmc.Sobol(d=len(lower), scramble=True, seed=seed)
+    m = int(math.ceil(math.log2(n)))
+    unit = sampler.random_base2(m)[:n]
+    # qmc.scale needs lower < upper on every axis; a fixed parameter (lower == upper) stays fixed
+    return lower + unit * (upper - lower)
+
+
+def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, min_step=0.003,
+                   log: list | None = None):
+    """Epsilon-constraint compass search from x0: minimise f1 with f2 <= f2_cap and a feasible ascent.
+
+    Steps are fractions of the box (upper - lower); every polled point is appended to ``log``
+    (a list of one-row tables). Returns (best x, best f1).
+    """
+    span = np.where(upper > lower, upper - lower, 1.0)
+    x = np.clip(np.asarray(x0, dtype=float), lower, upper)
+    start = evaluate_points(problem, x[None, :])
+    if log is not None:
+        log.append(start)
+
+    def score(table):
+        ok = is_feasible(table) & (table["f2"].to_numpy() <= f2_cap)
+        return np.where(ok, table["f1"].to_numpy(), np.inf)
+
+    best = float(score(start)[0])
+    step = step0
+    polls = 0
+    n = len(x)
+    while polls < max_polls and step >= min_step:
+        poll = np.repeat(x[None, :], 2 * n, axis=0)
+        for k in range(n):
+            poll[2 * k, k] += step * span[k]
+            poll[2 * k + 1, k] -= step * span[k]
+        poll = np.clip(poll, lower, upper)
+        table = evaluate_points(problem, poll)
+        polls += 1
+        if log is not None:
+            log.append(table)
+        s = score(table)
+        k = int(np.argmin(s))
+        if s[k] < best:
+            best, x = float(s[k]), poll[k]
+        else:
+            step *= 0.5
+    return x, best
+
+
+def merge_front(run_dir: Path, names) -> pd.DataFrame:
+    """Rewrite front.csv from the last generation and all refinement points (distinct, feasible, non-dominated)."""
+    from .report import non_dominated
+
+    run_dir = Path(run_dir)
+    gens = sorted((run_dir / "generations").glob("gen_*.csv"))
+    parts = [pd.read_csv(gens[-1]).assign(source=gens[-1].stem)] if gens else []
+    parts += [pd.read_csv(p).assign(source=p.stem) for p in sorted(run_dir.glob("refine_*.csv"))]
+    if not parts:
+        raise RefineError(f"{run_dir}: nothing to merge")
+    table = pd.concat(parts, ignore_index=True)
+    table = table[is_feasible(table)].drop_duplicates(subset=list(names))
+    front = table[non_dominated(table[["f1", "f2"]].to_numpy())].sort_values("f1") if not table.empty else table
+    front_csv, global_csv = run_dir / "front.csv", run_dir / "front_global.csv"
+    if front_csv.exists() and not global_csv.exists():
+        front_csv.replace(global_csv)
+    tmp = front_csv.with_suffix(".csv.tmp")
+    tmp.write_text(front.to_csv(index=False))
+    tmp.replace(front_csv)
+    return front
+
+
+def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations: int = 8, box: str = "thesis",
+               seed: int = 2022, quiet: bool = False) -> dict:
+    """Sobol sample and local refinement of one run; returns counts and the best payloads before/after."""
+    run_dir = Path(run_dir)
+    problem = load_problem(run_dir)
+    gens = sorted((run_dir / "generations").glob("gen_*.csv"))
+    if not gens:
+        raise RefineError(f"{run_dir}: no generation files")
+    history = pd.concat([pd.read_csv(g) for g in gens], ignore_index=True)
+    last = pd.read_csv(gens[-1])
+    if box == "thesis":
+        lower, upper = thesis_box(problem)
+    elif box == "derived":
+        lower, upper = derived_box(problem, history)
+    else:
+        raise RefineError(f"unknown box {box!r}; accepted: thesis, derived")
+    before = last[is_feasible(last)]
+    out = {"run": str(run_dir), "box": box, "best_payload_before_kg":
+           float(before["payload_kg"].max()) if not before.empty else float("nan")}
+    if sobol > 0:
+        if not quiet:
+            print(f"{run_dir}: Sobol sample of {sobol} points in the {box} box", flush=True)
+        table = evaluate_points(problem, sobol_points(lower, upper, sobol, seed))
+        _atomic_csv(run_dir / "refine_sobol.csv", table)
+        out["sobol_feasible"] = int(is_feasible(table).sum())
+    if local > 0:
+        front = merge_front(run_dir, problem.names)
+        if front.empty:
+            out["local_starts"] = 0
+        else:
+            picks = np.unique(np.linspace(0, len(front) - 1, min(local, len(front))).round().astype(int))
+            log = []
+            # the local box: the refined box, widened to hold the starting points
+            starts = front.iloc[picks]
+            x_starts = starts[list(problem.names)].to_numpy(dtype=float)
+            lo, hi = np.minimum(lower, x_starts.min(axis=0)), np.maximum(upper, x_starts.max(axis=0))
+            for i, (_, row) in enumerate(starts.iterrows()):
+                if not quiet:
+                    print(f"{run_dir}: local refinement {i + 1}/{len(starts)} from f1 {row['f1']:.4f}, "
+                          f"f2 {row['f2']:.4f}", flush=True)
+                compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(row["f2"]), lo, hi,
+                               max_polls=local_iterations, log=log)
+            table = pd.concat(log, ignore_index=True)
+            _atomic_csv(run_dir / "refine_local.csv", table)
+            out["local_starts"] = len(starts)
+            out["local_evaluations"] = len(table)
+    front = merge_front(run_dir, problem.names)
+    out["front_size"] = len(front)
+    out["best_payload_after_kg"] = float(front["payload_kg"].max()) if not front.empty else float("nan")
+    return out
+
+
+def _atomic_csv(path: Path, table: pd.DataFrame):
+    tmp = path.with_suffix(".csv.tmp")
+    tmp.write_text(table.to_csv(index=False))
+    tmp.replace(path)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m nasp_drake.refine", description=__doc__.split("\n\n")[0])
+    parser.add_argument("path", type=Path, help="a run directory (t0_*/seed_*) or a campaign directory")
+    parser.add_argument("--sobol", type=int, default=256, help="Sobol points per run (0: none; default 256)")
+    parser.add_argument("--local", type=int, default=3, help="front members to refine locally (0: none; default 3)")
+    parser.add_argument("--local-iterations", type=int, default=8, help="compass polls per member (default 8)")
+    parser.add_argument("--box", default="thesis", choices=("thesis", "derived"),
+                        help="thesis: Tables 8.13/8.14; derived: the thesis's rule on this run (default thesis)")
+    parser.add_argument("--seed", type=int, default=2022, help="Sobol scrambling seed (default 2022)")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
+    for name in ("sobol", "local", "local_iterations"):
+        if getattr(args, name) < 0:
+            parser.exit(2, f"error: --{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}\n")
+    if args.seed < 0:
+        parser.exit(2, f"error: --seed must be >= 0, got {args.seed}\n")
+    path = args.path
+    if not path.is_dir():
+        parser.exit(2, f"error: {path}: no such directory\n")
+    runs = [path] if (path / "checkpoint.pkl").exists() else sorted(p.parent for p in path.glob("t0_*s/seed_*/checkpoint.pkl"))
+    if not runs:
+        parser.exit(2, f"error: {path} holds no run (no checkpoint.pkl)\n")
+    for run in runs:
+        try:
+            out = refine_run(run, args.sobol, args.local, args.local_iterations, args.box, args.seed, args.quiet)
+        except RefineError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            continue
+        if not args.quiet:
+            print(f"{run}: best payload {out['best_payload_before_kg']:.0f} -> {out['best_payload_after_kg']:.0f} kg, "
+                  f"front {out['front_size']} points")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

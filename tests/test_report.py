@@ -1,0 +1,115 @@
+"""The launch-window report and the front refinement on small campaigns laid out as optimize writes them."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nasp_drake import refine as R
+from nasp_drake import report
+from nasp_drake.decision import LONGITUDINAL_NAMES
+
+EXAMPLE = "examples/decision_t0_0_reaches_orbit.json"
+
+
+def _individual(rng, reason, f1, f2, payload, failed=False):
+    row = {n: float(rng.uniform(0, 1)) for n in LONGITUDINAL_NAMES}
+    row.update(f1=f1, f2=f2, termination_reason=reason, payload_kg=payload, final_altitude_m=120e3, failed=failed)
+    return row
+
+
+def _write_run(root, t0, seed, rows_per_gen, finished):
+    run = root / f"t0_{t0:g}s" / f"seed_{seed}"
+    (run / "generations").mkdir(parents=True)
+    meta = {"config": {"lateral": False}, "launch_time_s": t0, "seed": seed, "decision_names": list(LONGITUDINAL_NAMES),
+            "finished_unix": 1.0 if finished else None}
+    (run / "run.json").write_text(json.dumps(meta))
+    for g, rows in enumerate(rows_per_gen):
+        pd.DataFrame(rows).to_csv(run / "generations" / f"gen_{g:04d}.csv", index=False)
+    if finished:
+        pd.DataFrame(rows_per_gen[-1]).to_csv(run / "front.csv", index=False)
+    return run
+
+
+def test_report_of_a_finished_and_an_interrupted_launch_time(tmp_path):
+    rng = np.random.default_rng(1)
+    good = [_individual(rng, "target_altitude_reached", f1, f2, p) for f1, f2, p in
+            ((0.90, 0.030, 7600.0), (0.92, 0.010, 6100.0), (0.97, 0.008, 2300.0))]
+    bad = [_individual(rng, "time_limit", 0.5, 0.9, 0.0, failed=True),
+           _individual(rng, "target_altitude_reached", 0.80, 0.001, 0.0, failed=True)]  # flagged: never selected
+    _write_run(tmp_path, 0.0, 100, [bad, good + bad], finished=True)
+    _write_run(tmp_path, 3600.0, 100, [bad, [good[1]] + bad], finished=False)  # interrupted: no front.csv
+    out = report.build_report(tmp_path, simulate=False, quiet=True)
+    payload = out["payload"].set_index("launch_time_s")
+    # the knee of (0.90, 0.030), (0.92, 0.010), (0.97, 0.008) is the middle one
+    assert payload.loc[0.0, "selected_payload_kg"] == 6100.0
+    assert payload.loc[0.0, "best_payload_kg"] == 7600.0
+    assert payload.loc[0.0, "feasible"] == 3  # the failed one at 120 km does not count
+    assert payload.loc[3600.0, "selected_payload_kg"] == 6100.0
+    assert payload.loc[3600.0, "payload_cost_kg"] == 0.0
+    runs = out["runs"].set_index("launch_time_s")
+    assert runs.loc[0.0, "state"] == "finished" and runs.loc[3600.0, "state"] == "interrupted"
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "| 0 | 100 | finished | 1 |" in text and "| 3600 | 100 | interrupted | 1 |" in text
+    assert "5,106" in text and "3,426" in text  # thesis Table 8.15 beside ours
+    for name in ("payload.csv", "budget.csv", "raan_comparison.csv", "fronts.png", "payload_vs_launch_time.png",
+                 "raan_comparison.png", "budget.png", "altitude_velocity.png"):
+        assert (tmp_path / "report" / name).exists(), name
+
+
+def test_report_of_a_launch_time_without_feasible_individuals(tmp_path):
+    rng = np.random.default_rng(2)
+    _write_run(tmp_path, -7200.0, 100, [[_individual(rng, "alpha_above_maximum", 1.0, 1.0, 0.0, failed=True)]], True)
+    out = report.build_report(tmp_path, simulate=False, quiet=True)
+    assert np.isnan(out["payload"]["selected_payload_kg"].iloc[0])
+    assert "| -7200 | 0 / 1 | - |" in (tmp_path / "report" / "report.md").read_text()
+
+
+def test_report_refuses_a_folder_without_runs(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        report.main([str(tmp_path)])
+    assert exc.value.code == 2
+    assert "holds no run" in capsys.readouterr().err
+
+
+def test_sobol_points_fill_the_box():
+    lo, hi = np.array([0.0, -1.0, 10.0]), np.array([1.0, 4.0, 10.0])
+    p = R.sobol_points(lo, hi, 64, seed=3)
+    assert p.shape == (64, 3) and np.all(p >= lo) and np.all(p <= hi)
+    assert np.all(p[:, 2] == 10.0)
+    # a scrambled Sobol sample stratifies each axis: every eighth of [0, 1] holds 8 of the 64 points
+    counts = np.histogram(p[:, 0], bins=8, range=(0, 1))[0]
+    assert np.all(counts == 8)
+
+
+class _Problem:
+    names = ("a", "b")
+
+
+def test_derived_box_is_the_thesis_rule():
+    table = pd.DataFrame({"a": [1.0, 2.0, 9.0], "b": [0.0, 1.0, 3.0],
+                          "termination_reason": ["target_altitude_reached", "target_altitude_reached", "time_limit"]})
+    lo, hi = R.derived_box(_Problem(), table)
+    np.testing.assert_allclose(lo, [0.9, 0.0 - 0.1])
+    np.testing.assert_allclose(hi, [2.1, 1.1])
+    with pytest.raises(R.RefineError, match="reached the target altitude"):
+        R.derived_box(_Problem(), table.assign(termination_reason="time_limit"))
+
+
+def test_compass_search_finds_the_constrained_minimum(monkeypatch):
+    """f1 = |x - c|^2 with the constraint f2 = x_0 <= 0.5: the search ends at (0.5, c_1), not at c."""
+    c = np.array([0.8, 0.3])
+
+    def fake(problem, points):
+        points = np.atleast_2d(points)
+        return pd.DataFrame({"a": points[:, 0], "b": points[:, 1], "f1": ((points - c) ** 2).sum(axis=1),
+                             "f2": points[:, 0], "termination_reason": "target_altitude_reached", "failed": False})
+
+    monkeypatch.setattr(R, "evaluate_points", fake)
+    log = []
+    x, best = R.compass_search(_Problem(), [0.1, 0.9], 0.5, np.zeros(2), np.ones(2), max_polls=200, step0=0.05,
+                               min_step=1e-4, log=log)
+    assert x[0] == pytest.approx(0.5, abs=2e-4) and x[1] == pytest.approx(0.3, abs=2e-4)
+    assert best == pytest.approx(0.09, abs=1e-3)
+    assert sum(len(t) for t in log) > 10
