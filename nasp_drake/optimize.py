@@ -161,10 +161,16 @@ def _population_table(problem, pop) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, resume=False) -> pd.DataFrame:
-    """One MOEA/D run (or its continuation); returns the final population table."""
+def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, resume=False,
+            evaluator=None) -> pd.DataFrame:
+    """One MOEA/D run (or its continuation); returns the final population table.
+
+    ``evaluator``: a pygmo user-defined bfe for the batches (nasp_drake.scaleout.DaskBatchEvaluator);
+    None evaluates them in this process."""
     import pygmo as pg
     from tqdm import tqdm
+
+    from . import scaleout  # issue 14: where the batches run
 
     from .gnc.objectives import TargetOrbit
     from .problem import AscentProblem
@@ -195,7 +201,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         problem_udp = AscentProblem(scenario, lateral=config.lateral, preset=config.bounds,
                                     bound_overrides=config.bound_overrides, table_dir=config.tables)
         prob = pg.problem(problem_udp)
-        pop = pg.population(prob, size=config.population, b=pg.bfe(pg.member_bfe()), seed=seed)
+        pop = pg.population(prob, size=config.population, b=scaleout.population_bfe(prob, evaluator), seed=seed)
         algo = _make_algorithm(config, seed)
         generation = 0
         problem = pop.problem.extract(AscentProblem)
@@ -209,6 +215,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         _atomic_write_text(run_dir / "generations" / "gen_0000.csv", table.to_csv(index=False))
         _atomic_write_bytes(checkpoint, pickle.dumps({"algorithm": algo, "population": pop, "generation": 0}))
 
+    scaleout.attach(algo, pop, evaluator)  # issue 14: a resumed checkpoint may hold another session's bfe
     bar = tqdm(total=config.generations, initial=generation, disable=config.quiet, unit="gen",
                desc=f"t0={launch_time:g}s seed={seed}")
     while generation < config.generations:
@@ -270,6 +277,14 @@ def _parse(argv):
     parser.add_argument("--target-raan-deg", type=float, help="target RAAN [deg] (default: from the t0 = 0 mock run)")
     parser.add_argument("--tables", help="directory of the vehicle tables")
     parser.add_argument("--quiet", action="store_true", default=None, help="no progress bars")
+    # --- scale-out (issue 14, nasp_drake/scaleout.py, docs/scaleout.md): where the runs and batches go;
+    # not part of the configuration (the results do not depend on it), so --resume may change it
+    parser.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) or local:N for N local workers "
+                        "(default: this process)")
+    parser.add_argument("--chunk-size", type=int, help="ascents per Dask task (moead_gen; default: about four "
+                        "tasks per parallel slot)")
+    parser.add_argument("--concurrent-runs", type=int, help="moead_gen runs driven at once on a cluster (default 4)")
+    # --- end scale-out
     return parser, parser.parse_args(argv)
 
 
@@ -320,6 +335,11 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
 def main(argv=None):
     parser, args = _parse(argv)
     config, resume = config_from_args(parser, args)
+    # --- scale-out (issue 14): the campaign's runs and batches on a Dask cluster
+    if args.scheduler is not None:
+        from .scaleout import main_on_cluster
+        return main_on_cluster(parser, args, config, resume)
+    # --- end scale-out
     root = Path(config.out)
     root.mkdir(parents=True, exist_ok=True)
     for t0 in config.launch_times:
