@@ -167,3 +167,16 @@ def test_bad_scale_out_flags_get_a_one_line_error(tmp_path, tables, capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_moead_gen_runs_driven_from_local_processes_equal_the_in_process_runs(tmp_path, tables):
+    args = ["--population", "5", "--generations", "1", "--algorithm", "moead_gen", "--seeds", "100", "200",
+            "--tables", str(tables), "--quiet"]
+    assert optimize.main(["--out", str(tmp_path / "here"), *args]) == 0
+    assert optimize.main(["--out", str(tmp_path / "dask"), "--scheduler", "local:2", "--concurrent-runs", "2",
+                          *args]) == 0
+    for seed in (100, 200):
+        for name in ("front.csv", "generations/gen_0001.csv"):
+            pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "here" / "t0_0s" / f"seed_{seed}" / name),
+                                          pd.read_csv(tmp_path / "dask" / "t0_0s" / f"seed_{seed}" / name))
