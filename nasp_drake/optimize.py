@@ -171,7 +171,6 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
     from tqdm import tqdm
 
     from . import scaleout  # issue 14: where the batches run
-
     from .gnc.objectives import TargetOrbit
     from .problem import AscentProblem
     from .simulation.evaluate import AscentScenario
@@ -281,8 +280,8 @@ def _parse(argv):
     # not part of the configuration (the results do not depend on it), so --resume may change it
     parser.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786) or local:N for N local workers "
                         "(default: this process)")
-    parser.add_argument("--chunk-size", type=int, help="ascents per Dask task (moead_gen; default: about four "
-                        "tasks per parallel slot)")
+    parser.add_argument("--chunk-size", type=int, help="ascents per Dask task (moead_gen; default: a worker's "
+                        "kernel threads, 1 for single-core workers)")
     parser.add_argument("--concurrent-runs", type=int, help="moead_gen runs driven at once on a cluster (default 4)")
     # --- end scale-out
     return parser, parser.parse_args(argv)

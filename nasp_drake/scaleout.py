@@ -214,8 +214,7 @@ class DaskBatchEvaluator:
     """pygmo user-defined batch-fitness evaluator (``pygmo.bfe(DaskBatchEvaluator(client))``) on a Dask cluster.
 
     ``client``: a ``distributed.Client`` (or ``address``: a scheduler address, connected on first use).
-    ``chunk_size``: ascents per task; default: about four tasks per parallel slot of the cluster
-    (Dask worker threads times the kernels' threads), so that long and short ascents even out.
+    ``chunk_size``: ascents per task; default: the kernel threads of a worker (see :meth:`chunks`).
     ``max_resubmits``: how often one chunk is resubmitted after the scheduler gave up on it.
     Pickles without its client (a checkpoint keeps only the address).
     """
@@ -258,17 +257,19 @@ class DaskBatchEvaluator:
     def get_name(self):
         return f"nasp_drake Dask batch evaluator ({self.address})"
 
-    def parallel_width(self) -> int:
-        """Ascents the cluster runs at once: sum over workers of Dask threads times kernel threads."""
+    def kernel_threads(self) -> int:
+        """The most threads one worker's batch kernel runs (numba threads per Dask worker thread)."""
         if self._width is None:
-            nthreads = self.client.nthreads()
-            kernel = self.client.run(_kernel_threads)
-            self._width = max(1, sum(n * int(kernel.get(w, 1)) for w, n in nthreads.items()))
+            self._width = max(1, max(self.client.run(_kernel_threads).values(), default=1))
         return self._width
 
     def chunks(self, n: int) -> list[tuple[int, int]]:
-        """Contiguous [start, stop) slices of a batch of n ascents."""
-        size = self.chunk_size or max(1, n // (4 * self.parallel_width()))
+        """Contiguous [start, stop) slices of a batch of n ascents.
+
+        Default: one ascent per kernel thread of a worker (one per task on single-core workers), the
+        finest grain, because the ascents' lengths differ by a factor of five or more and a task
+        costs only milliseconds against an ascent's second (docs/scaleout.md)."""
+        size = self.chunk_size or self.kernel_threads()
         return [(a, min(a + size, n)) for a in range(0, n, size)]
 
     def __call__(self, prob, dvs):

@@ -68,7 +68,7 @@ def project(out: dict, workers: int, population=300, chunk=None, draws=200, seed
     sim = np.asarray(out["simulated_s"]["values"])
     cost = cpu_s_per_simulated_s(out)
     overhead, serial = out["task_amortised_s"], out["serial_per_generation_s"]
-    size = chunk or max(1, population // (4 * workers))
+    size = chunk or 1
     eff = []
     for _ in range(draws):
         t = rng.choice(sim, population) * cost
@@ -80,6 +80,47 @@ def project(out: dict, workers: int, population=300, chunk=None, draws=200, seed
     return {"workers": workers, "chunk": size, "mean": float(np.mean(eff)), "worst": float(np.min(eff)),
             "serial_fraction": serial / (serial + float(np.mean([rng.choice(sim, population).sum() * cost
                                                                    for _ in range(20)])))}
+
+
+def project_campaign(out: dict, workers: int, runs: int, population=300, chunk=None, generations=20, seed=0):
+    """Efficiency of ``runs`` moead_gen runs driven at once (``--concurrent-runs``) on ``workers`` single-core
+    workers: each run submits its next generation when its last one is back plus the serial work;
+    the scheduler serves the chunks first come, first served. A discrete-event model on the
+    measured ascent times, task overhead and serial work (see :func:`project`)."""
+    import heapq
+    rng = np.random.default_rng(seed)
+    sim = np.asarray(out["simulated_s"]["values"])
+    cost = cpu_s_per_simulated_s(out)
+    overhead, serial = out["task_amortised_s"], out["serial_per_generation_s"]
+    size = chunk or 1
+    free = [0.0] * workers
+    pending, seq, work = [], 0, 0.0
+    remaining, finish, gen = [0] * runs, [0.0] * runs, [0] * runs
+
+    def submit(r, at):
+        nonlocal seq, work
+        t = rng.choice(sim, population) * cost
+        work += t.sum()
+        for a in range(0, population, size):
+            heapq.heappush(pending, (at, seq, r, t[a:a + size].sum() + overhead))
+            seq += 1
+            remaining[r] += 1
+
+    for r in range(runs):
+        submit(r, 0.0)
+    end_all = 0.0
+    while pending:
+        ready, _, r, d = heapq.heappop(pending)
+        end = max(heapq.heappop(free), ready) + d
+        heapq.heappush(free, end)
+        remaining[r] -= 1
+        finish[r] = max(finish[r], end)
+        end_all = max(end_all, end)
+        if remaining[r] == 0:
+            gen[r] += 1
+            if gen[r] < generations:
+                submit(r, finish[r] + serial)
+    return {"workers": workers, "runs": runs, "chunk": size, "efficiency": work / (workers * end_all)}
 
 
 def main(argv=None):
@@ -95,10 +136,15 @@ def main(argv=None):
     if args.project_from:
         out = json.loads(Path(args.project_from).read_text())
         for w in (2, 32, 64):
-            for c in (None, 1, 2, 4):
+            for c in (1, 2, 4):
                 p = project(out, w, args.population, c)
                 print(f"{w:3d} workers, chunk {p['chunk']}: efficiency mean {p['mean']:.1%}, worst {p['worst']:.1%} "
-                      f"(serial fraction {p['serial_fraction']:.2%})")
+                      f"(serial fraction {p['serial_fraction']:.3%})")
+        for w in (32, 64):
+            for k in (1, 2, 4, 8):
+                for c in (1, 2):
+                    p = project_campaign(out, w, k, args.population, c)
+                    print(f"{w:3d} workers, {k} runs at once, chunk {p['chunk']}: efficiency {p['efficiency']:.1%}")
         return 0
 
     import distributed
