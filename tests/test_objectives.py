@@ -181,8 +181,67 @@ def test_ascent_objectives_circularise_only_at_the_target_altitude_and_penalise_
     reached = J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED, lateral=False)
     assert reached.mass_final == pytest.approx(70000.0 / math.exp(300.0 / ISP_G0), rel=1e-12)
     assert reached.speed == pytest.approx(V120, rel=1e-12)
-    timed_out = J.ascent_objectives(r, v, 70000.0, T.TIME_LIMIT, lateral=False)
+    timed_out = J.ascent_objectives(r, v, 70000.0, T.TIME_LIMIT, lateral=False, rule="thesis")
     assert timed_out.circularisation is None and timed_out.mass_final == 70000.0
-    assert timed_out.f2 > reached.f2
+    assert timed_out.f2 > reached.f2 and not timed_out.failed  # the thesis evaluates it as it is
     crashed = J.ascent_objectives(r, v, 70000.0, T.ALTITUDE_BELOW_MINIMUM)
     assert crashed.failed and (crashed.f1, crashed.f2) == (1.0, 1.0) and crashed.payload_mass == 0.0
+
+
+# ---------------------------------------------------------------- failure rules (issue 16)
+
+MAXIMA_OK = (94.0e3, 7.9e6, 0.99)  # under every Table 8.6 limit
+
+
+def test_a_time_limit_run_is_failed_by_default_and_earns_no_payload():
+    r, v = _state(7000.0, radius=R_EARTH_MEAN + 60.0e3)  # stuck at 60 km with propellant left
+    obj = J.ascent_objectives(r, v, 90000.0, T.TIME_LIMIT, lateral=False, maxima=MAXIMA_OK)
+    assert obj.failed and obj.failure_reason == "target_altitude_not_reached"
+    assert (obj.f1, obj.f2, obj.payload_mass) == (1.0, 1.0, 0.0)
+    thesis = J.ascent_objectives(r, v, 90000.0, T.TIME_LIMIT, lateral=False, maxima=MAXIMA_OK, rule="thesis")
+    assert not thesis.failed and thesis.f1 < 1.0 and thesis.payload_mass > 0.0
+
+
+@pytest.mark.parametrize("index,reason", [(0, "dynamic_pressure_limit"), (1, "heat_flux_limit"),
+                                          (2, "axial_load_limit")])
+def test_a_run_that_breaks_a_table_8_6_limit_is_failed(index, reason):
+    r, v = _state(V120 - 300.0)
+    limits = (95.0e3, 8.0e6, 1.0)
+    for factor, strict_fails, thesis_fails in ((1.019, False, False), (1.03, True, False), (2.0, True, True)):
+        maxima = list(MAXIMA_OK)
+        maxima[index] = factor * limits[index]
+        strict = J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED, lateral=False, maxima=maxima)
+        thesis = J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED, lateral=False, maxima=maxima,
+                                     rule="thesis")
+        assert strict.failed == strict_fails and thesis.failed == thesis_fails, factor
+        if strict_fails:
+            assert strict.failure_reason == reason and strict.payload_mass == 0.0 and strict.f1 == 1.0
+        else:
+            assert strict.failure_reason == "" and 0.0 < strict.f1 < 1.0 and strict.payload_mass > 0.0
+
+
+def test_payload_is_never_negative_and_zero_exactly_when_failed():
+    r, v = _state(V120 - 300.0)
+    empty = J.ascent_objectives(r, v, 59000.0, T.MASS_BELOW_EMPTY, lateral=False, maxima=MAXIMA_OK, rule="thesis")
+    assert empty.failed and empty.failure_reason == "propellant_exhausted" and empty.payload_mass == 0.0
+    # reaches 120 km but the circularisation burns down to the empty mass: no payload, so failed, and
+    # it cannot be mistaken for a success with f1 = 1
+    starved = J.ascent_objectives(r, v, 60000.0, T.TARGET_ALTITUDE_REACHED, lateral=False, maxima=MAXIMA_OK)
+    assert starved.circularisation.propellant_limited and starved.failed
+    assert starved.failure_reason == "propellant_exhausted"
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        code = int(rng.choice([T.TARGET_ALTITUDE_REACHED, T.TIME_LIMIT, T.MASS_BELOW_EMPTY, T.ALPHA_ABOVE_MAXIMUM]))
+        mass = float(rng.uniform(58000.0, 136000.0))
+        rr, vv = _state(float(rng.uniform(6000.0, 8200.0)), radius=R_EARTH_MEAN + float(rng.uniform(30e3, 121e3)))
+        maxima = rng.uniform(0.5, 1.2, 3) * np.array([95e3, 8e6, 1.0])
+        for rule in J.FAILURE_RULES:
+            o = J.ascent_objectives(rr, vv, mass, code, lateral=False, maxima=maxima, rule=rule)
+            assert o.payload_mass >= 0.0
+            assert (o.payload_mass == 0.0) == o.failed == (o.f1 == 1.0) == bool(o.failure_reason)
+
+
+def test_unknown_failure_rule_is_refused():
+    r, v = _state(V120)
+    with pytest.raises(ValueError, match="failure rule must be one of strict, thesis"):
+        J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED, rule="lenient")

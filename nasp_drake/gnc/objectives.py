@@ -8,8 +8,13 @@ Evaluation order at the end of a run (what :func:`ascent_objectives` does):
 3. f2, the RMS distance to the target orbit: altitude, speed and eccentricity for the
    longitudinal problem (eqs 5.18-5.20), plus inclination and RAAN with lateral motion
    (eqs 5.30-5.35);
-4. a failed run (eq 5.14) gets f1 = f2 = 1;
-5. the available payload (eq 8.2) follows from f1.
+4. a failed run gets f1 = f2 = 1 (eq 5.14), by one of two rules (:func:`failure_code`):
+   ``"strict"`` (default) fails every run that does not reach the target altitude or breaks a
+   Table 8.6 limit by more than 2 %; ``"thesis"`` fails, as section 5.2.3, only the runs that hit
+   the ground, leave the alpha range or reach twice a Table 8.6 limit. Under both rules a run
+   left at the empty mass after the circularisation is failed (no payload);
+5. the available payload (eq 8.2) follows from f1: positive for every run that did not fail,
+   exactly 0 for a failed one (so a payload of 0 and f1 = 1 always mean "failed").
 
 Circularisation (eqs 5.22-5.23). The burn is impulsive and along the inertial velocity
 (the thesis: "done in the same direction as the velocity vector"). Its size is
@@ -59,6 +64,30 @@ EMPTY_MASS = 59968.0
 CIRCULARISATION_SPECIFIC_IMPULSE = 465.0
 #: Objective value of a failed run (eq 5.14).
 PENALTY_OBJECTIVE = 1.0
+#: Table 8.6 inequality constraints: dynamic pressure [Pa], heat flux [W/m^2], axial load [g0].
+DYNAMIC_PRESSURE_LIMIT = 95.0e3
+HEAT_FLUX_LIMIT = 8.0e6
+AXIAL_LOAD_LIMIT_G0 = 1.0
+#: strict rule: a Table 8.6 limit may be exceeded by this fraction (guidance overshoot) before the run fails
+LIMIT_TOLERANCE = 0.02
+#: thesis rule (eq 5.14): a Table 8.6 limit fails the run when it reaches this multiple of its value
+THESIS_LIMIT_FACTOR = 2.0
+#: the two failure rules (:func:`failure_code`); "strict" is the default
+FAILURE_RULES = ("strict", "thesis")
+#: failure codes and their names (the ``failure_reason`` column; "" for a run that did not fail)
+(FAIL_NONE, FAIL_NON_FINITE, FAIL_GROUND, FAIL_ALPHA, FAIL_PROPELLANT, FAIL_DYNAMIC_PRESSURE, FAIL_HEAT_FLUX,
+ FAIL_AXIAL_LOAD, FAIL_TARGET_NOT_REACHED) = range(9)
+FAILURE_REASONS = {
+    FAIL_NONE: "",
+    FAIL_NON_FINITE: "non_finite_state",
+    FAIL_GROUND: "altitude_below_surface",
+    FAIL_ALPHA: "alpha_out_of_range",
+    FAIL_PROPELLANT: "propellant_exhausted",
+    FAIL_DYNAMIC_PRESSURE: "dynamic_pressure_limit",
+    FAIL_HEAT_FLUX: "heat_flux_limit",
+    FAIL_AXIAL_LOAD: "axial_load_limit",
+    FAIL_TARGET_NOT_REACHED: "target_altitude_not_reached",
+}
 #: Target orbit of Tables 5.10 / 8.11.
 TARGET_ALTITUDE = 120.0e3  # [m]
 TARGET_SPEED = math.sqrt(MU_EARTH / (R_EARTH_MEAN + TARGET_ALTITUDE))  # [m/s] eq 5.21: 7836.3 m/s
@@ -199,11 +228,10 @@ def target_orbit_objective_lateral(
 
 @njit(cache=True)
 def is_failed_run(termination_code):
-    """Whether a run earns the eq 5.14 penalty: it hit the ground, left the alpha range or went non-finite.
+    """Whether the termination alone earns the eq 5.14 penalty: ground, alpha range or a non-finite state.
 
-    The other terminations (target altitude, empty mass, time limit) are evaluated as they are.
-    The thesis's third trigger, inequality constraints at twice their limit, belongs to the
-    initial problem (section 5.2); the final problem enforces them in the guidance instead.
+    The termination part of the thesis rule (section 5.2.3); :func:`failure_code` adds the
+    Table 8.6 limits, the propellant and (strict rule) the target altitude.
     """
     return (
         termination_code == T.ALTITUDE_BELOW_MINIMUM
@@ -211,6 +239,44 @@ def is_failed_run(termination_code):
         or termination_code == T.ALPHA_ABOVE_MAXIMUM
         or termination_code == T.NON_FINITE_STATE
     )
+
+
+@njit(cache=True)
+def _beyond(value, bound, inclusive):
+    return value >= bound if inclusive else value > bound
+
+
+@njit(cache=True)
+def failure_code(termination_code, max_dynamic_pressure, max_heat_flux, max_axial_load, dynamic_pressure_limit,
+                 heat_flux_limit, axial_load_limit, mass_final, empty_mass, thesis_rule):
+    """Why a run is failed (a ``FAIL_*`` code; FAIL_NONE if it is not), by one of the two rules below.
+
+    thesis (eq 5.14, section 5.2.3): the altitude went below the surface, alpha left its range,
+    or a Table 8.6 limit (dynamic pressure [Pa], heat flux [W/m^2], axial load [g0]) reached
+    twice its value. strict (the default): also every run that does not reach the target
+    altitude (time limit, empty mass) and every Table 8.6 limit broken by more than
+    LIMIT_TOLERANCE (2 %). Both rules fail a run whose mass after the circularisation is at the
+    empty mass: it has no payload (eq 8.2 gives 0 or less) and its f1 is already the penalty's 1.
+    """
+    if termination_code == T.NON_FINITE_STATE:
+        return FAIL_NON_FINITE
+    if termination_code == T.ALTITUDE_BELOW_MINIMUM:
+        return FAIL_GROUND
+    if termination_code == T.ALPHA_BELOW_MINIMUM or termination_code == T.ALPHA_ABOVE_MAXIMUM:
+        return FAIL_ALPHA
+    if termination_code == T.MASS_BELOW_EMPTY or mass_final <= empty_mass:
+        return FAIL_PROPELLANT
+    # thesis: "reached twice its value" (>=); strict: "beyond the tolerance" (>)
+    factor = THESIS_LIMIT_FACTOR if thesis_rule else 1.0 + LIMIT_TOLERANCE
+    if _beyond(max_dynamic_pressure, factor * dynamic_pressure_limit, thesis_rule):
+        return FAIL_DYNAMIC_PRESSURE
+    if _beyond(max_heat_flux, factor * heat_flux_limit, thesis_rule):
+        return FAIL_HEAT_FLUX
+    if _beyond(max_axial_load, factor * axial_load_limit, thesis_rule):
+        return FAIL_AXIAL_LOAD
+    if not thesis_rule and termination_code != T.TARGET_ALTITUDE_REACHED:
+        return FAIL_TARGET_NOT_REACHED
+    return FAIL_NONE
 
 
 @njit(cache=True)
@@ -259,6 +325,7 @@ class AscentObjectives(NamedTuple):
     speed: float  # [m/s] inertial, after the circularisation, if any
     elements: KeplerElements  # after the circularisation, if any
     circularisation: Circularisation | None  # None unless the target altitude was reached
+    failure_reason: str = ""  # FAILURE_REASONS name of the failure, "" if the run did not fail
 
 
 def _vector3(value, name):
@@ -308,17 +375,24 @@ def ascent_objectives(
     specific_impulse=CIRCULARISATION_SPECIFIC_IMPULSE,
     mu=MU_EARTH,
     g0=G0,
+    maxima=(0.0, 0.0, 0.0),
+    limits=(DYNAMIC_PRESSURE_LIMIT, HEAT_FLUX_LIMIT, AXIAL_LOAD_LIMIT_G0),
+    rule="strict",
 ) -> AscentObjectives:
     """f1, f2 and payload of a run that ended in inertial state (position [m], velocity [m/s], mass [kg]).
 
     ``termination_code`` is a ``simulation.termination`` code: TARGET_ALTITUDE_REACHED
-    triggers the circularisation, a failure (:func:`is_failed_run`) the eq 5.14 penalty.
+    triggers the circularisation. ``maxima`` are the run's largest dynamic pressure [Pa], heat
+    flux [W/m^2] and axial load [g0], checked against ``limits`` (Table 8.6) by the failure
+    ``rule`` ("strict" or "thesis", :func:`failure_code`); a failure gets the eq 5.14 penalty.
     ``lateral`` selects eq 5.30 (with inclination and RAAN) over eq 5.18.
     """
     r = _vector3(position_I, "position_I")
     v = _vector3(velocity_I, "velocity_I")
     if not target.inclination > 0.0 and lateral:
         raise ValueError("eq 5.34 normalises by the target inclination: it must be positive")
+    if rule not in FAILURE_RULES:
+        raise ValueError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {rule!r}")
     burn = None
     if termination_code == T.TARGET_ALTITUDE_REACHED:
         burn = circularise(r, v, mass, empty_mass, specific_impulse, mu, g0)
@@ -341,18 +415,24 @@ def ascent_objectives(
             altitude, speed, elements.eccentricity, float(target.altitude), float(target.speed),
             float(target.initial_altitude), float(target.initial_speed),
         )
-    failed = bool(is_failed_run(int(termination_code)))
+    code = int(failure_code(int(termination_code), float(maxima[0]), float(maxima[1]), float(maxima[2]),
+                            float(limits[0]), float(limits[1]), float(limits[2]), float(mass_final), float(empty_mass),
+                            rule == "thesis"))
+    failed = code != FAIL_NONE
     f1, f2 = penalised_objectives(f1, float(f2), failed)
+    # eq 8.2; a run that did not fail has mass left above the empty mass, so its payload is > 0
+    payload = 0.0 if failed else max(0.0, float(payload_mass(f1, float(take_off_mass), float(empty_mass))))
     return AscentObjectives(
         float(f1),
         float(f2),
-        float(payload_mass(f1, float(take_off_mass), float(empty_mass))),
+        payload,
         failed,
         float(mass_final),
         altitude,
         speed,
         elements,
         burn,
+        FAILURE_REASONS[code],
     )
 
 
@@ -367,6 +447,13 @@ __all__ = [
     "TARGET_INCLINATION",
     "TARGET_RAAN",
     "TARGET_SPEED",
+    "AXIAL_LOAD_LIMIT_G0",
+    "DYNAMIC_PRESSURE_LIMIT",
+    "FAILURE_REASONS",
+    "FAILURE_RULES",
+    "HEAT_FLUX_LIMIT",
+    "LIMIT_TOLERANCE",
+    "THESIS_LIMIT_FACTOR",
     "AscentObjectives",
     "Circularisation",
     "TargetOrbit",
@@ -375,6 +462,7 @@ __all__ = [
     "circularise",
     "fuel_objective",
     "inclination_objective",
+    "failure_code",
     "is_failed_run",
     "mass_after_burn",
     "maximum_delta_v",

@@ -19,7 +19,7 @@ from ..decision import Decision, launch_heading
 from ..flight_state import InitialConditions, initial_state
 from ..gnc import config as C
 from ..gnc.chain import gnc_table_ids
-from ..gnc.objectives import TargetOrbit, ascent_objectives
+from ..gnc.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, TargetOrbit, ascent_objectives
 from ..orbit import cartesian_to_kepler_array
 from ..vehicle import model as M
 from .fast import simulate_closed_loop
@@ -47,6 +47,13 @@ class AscentScenario:
     bank_offset_rad: float = 0.0  # [rad]
     mass_scale: float = 1.0  # [-] multiplies the take-off mass (the objectives keep the nominal one)
     actuator_bias: tuple = (0.0,) * 9  # added to the held commands before the plant (model.U_* order)
+    # which runs the objectives fail and penalise (gnc.objectives.failure_code): "strict" = every run that
+    # does not reach the target altitude or breaks a Table 8.6 limit by > 2 %; "thesis" = eq 5.14 as printed
+    failure_rule: str = "strict"
+
+    def __post_init__(self):
+        if self.failure_rule not in FAILURE_RULES:
+            raise ValueError(f"failure_rule must be one of {', '.join(FAILURE_RULES)}, got {self.failure_rule!r}")
 
     def initial_conditions(self, decision: Decision) -> InitialConditions:
         base = InitialConditions()
@@ -69,7 +76,8 @@ class AscentScenario:
 
 @dataclass
 class AscentResult:
-    """Outcome of one ascent."""
+    """Outcome of one ascent. ``failed`` (with ``failure_reason``) says the objectives carry the eq 5.14
+    penalty (f1 = f2 = 1, payload 0); every run that did not fail has f1 < 1 and a positive payload."""
 
     termination_reason: str
     time_s: float
@@ -83,6 +91,7 @@ class AscentResult:
     max_heat_flux_wm2: float
     max_axial_acceleration_g0: float
     trajectory: pd.DataFrame | None = field(default=None, repr=False)
+    failure_reason: str = ""  # gnc.objectives.FAILURE_REASONS name, "" if the run did not fail
 
     def summary(self) -> dict:
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("trajectory", "final_state")}
@@ -90,16 +99,17 @@ class AscentResult:
         return out
 
 
-_CODE = {v: k for k, v in REASONS.items()}
-
-
 def _result(decision, scenario, code, steps, x, maxima, trajectory=None) -> AscentResult:
+    # the Table 8.6 limits are the ones the guidance enforces (settings), so objective and guidance agree
+    limits = (scenario.settings.dynamic_pressure_limit, scenario.settings.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
     obj = ascent_objectives(x[0:3], x[3:6], x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
-                            take_off_mass=scenario.take_off_mass_kg, empty_mass=scenario.empty_mass_kg)
+                            take_off_mass=scenario.take_off_mass_kg, empty_mass=scenario.empty_mass_kg,
+                            maxima=(float(maxima[0]), float(maxima[1]), float(maxima[2])), limits=limits,
+                            rule=scenario.failure_rule)
     reason = REASONS[int(code)] if code != 0 else "duration_reached"
     return AscentResult(reason, steps * scenario.dt_s, obj.f1, obj.f2, obj.payload_mass, obj.failed, x.copy(),
                         {k: float(v) for k, v in obj.elements._asdict().items()}, float(maxima[0]), float(maxima[1]),
-                        float(maxima[2]), trajectory)
+                        float(maxima[2]), trajectory, failure_reason=obj.failure_reason)
 
 
 def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=False, log_every=10) -> AscentResult:
