@@ -38,6 +38,33 @@ TABLE_8_13 = {
 }
 
 
+#: the meaningful range of each parameter (closed unless noted); a value outside it is refused, whatever the bounds
+DOMAIN = {
+    **{f"gamma_{i}_deg": (-90.0, 90.0) for i in range(1, 7)},  # a flight-path angle
+    **{f"alpha_{i}_deg": (-2.0, 13.0) for i in range(1, 4)},  # the alpha range of Table 5.11 (beyond: terminated)
+    "pull_up_altitude_km": (40.0, 120.0),  # above the last fixed gamma node (40 km), below the target
+    "cutoff_altitude_km": (40.0, 120.0),  # MECO below the 120 km target (and above the pull-up)
+    "max_equivalence_ratio": (0.0, 10.0),  # Table 8.7's widest search space
+    "delta_i0_deg": (-90.0, 90.0),  # an inclination change
+    "steepness": (0.0, 100.0),  # b of eq 5.26, > 0 (Tables 5.9 / 8.12: [2, 5])
+    "x_half": (0.0, 1.0),  # x_1/2 of eq 5.28, open interval
+}
+_OPEN_BELOW = {"steepness", "x_half"}
+_OPEN_ABOVE = {"x_half"}
+
+
+def domain_text(name: str) -> str:
+    lo, hi = DOMAIN[name]
+    return f"{'(' if name in _OPEN_BELOW else '['}{lo:g}, {hi:g}{')' if name in _OPEN_ABOVE else ']'}"
+
+
+def in_domain(name: str, value: float) -> bool:
+    lo, hi = DOMAIN[name]
+    above = value > lo if name in _OPEN_BELOW else value >= lo
+    below = value < hi if name in _OPEN_ABOVE else value <= hi
+    return math.isfinite(value) and above and below
+
+
 @dataclass(frozen=True)
 class Decision:
     """One decision vector by parameter name (the layout of the module docstring)."""
@@ -60,10 +87,17 @@ class Decision:
     lateral: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.lateral, bool):
+            raise ValueError(f"decision field lateral must be true or false, got {self.lateral!r}")
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name != "lateral" and not math.isfinite(v):
+            if f.name == "lateral":
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f"decision parameter {f.name} must be a finite number, got {v!r}")
+            if not in_domain(f.name, v):
+                raise ValueError(f"decision parameter {f.name} = {v!r} is outside its meaningful range "
+                                 f"{domain_text(f.name)}")
         if not 40.0 <= self.pull_up_altitude_km < self.cutoff_altitude_km:
             raise ValueError("pull_up_altitude_km must lie in [40, cutoff_altitude_km) (the last fixed "
                              f"flight-path node is at 40 km); got {self.pull_up_altitude_km} and {self.cutoff_altitude_km}")
@@ -94,6 +128,9 @@ class Decision:
             data = json.loads(Path(path).read_text())
         except (OSError, json.JSONDecodeError) as exc:
             raise ValueError(f"cannot read decision vector file {path}: {exc}") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: a decision vector file holds a JSON object of parameters by name "
+                             f"(e.g. {{\"gamma_1_deg\": 20.0, ...}}), got {type(data).__name__}")
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:

@@ -2,22 +2,32 @@
 
     python -m nasp_drake.optimize --out runs/opt --population 24 --generations 3          # about a minute
     python -m nasp_drake.optimize --out runs/thesis --population 300 --generations 500 --seeds 100 200 300
-    python -m nasp_drake.optimize --out runs/window --lateral --launch-time -7200 -3600 0 3600 7200
-    python -m nasp_drake.optimize --resume runs/opt
+    python -m nasp_drake.optimize --out runs/window --lateral --launch-time -7200 -3600 0 3600 7200 --thesis-scale
+    python -m nasp_drake.optimize --resume runs/opt                       # continue an interrupted campaign
+    python -m nasp_drake.optimize --resume runs/opt --generations 10      # extend a finished one to 10
+
+Without --population and --generations the thesis scale (300 x 500 per seed and launch time, tens
+of CPU-hours) is refused unless --thesis-scale says it is meant; every run first prints what it will
+do. An --out that already holds runs is refused unless --overwrite (which deletes those runs) or
+--resume. Ctrl-C stops within about one ascent, keeps the checkpoint of the last finished generation
+and prints the --resume command.
 
 Every setting is a flag and may come from a TOML file (``--config FILE``, keys = flag names with
 underscores); flags given on the command line override the file. Each (launch time, seed) pair
 gets a directory ``t0_<t0>s/seed_<seed>/`` with:
 
 - ``run.json``: configuration, seed, target orbit (and how its RAAN was obtained), package
-  versions, start and end times;
+  versions, the run key (hash of everything the results depend on), start and end times;
 - ``generations/gen_NNNN.csv``: every generation's population (decision by name, f1, f2,
-  termination reason, payload);
+  termination reason, ``failed`` and ``failure_reason`` (gnc.objectives.FAILURE_REASONS, or
+  ``invalid_decision``), payload, final altitude, maxima of the Table 8.6 quantities);
 - ``checkpoint.pkl``: algorithm and population after the last finished generation (written
   atomically, so a killed run loses at most the generation in progress);
-- ``front.csv``: the final non-dominated front; ``individuals.json`` and
-  ``trajectory_<name>.csv`` for the individuals of thesis section 8.3.3 (most efficient and most
-  accurate among those reaching the target altitude, and the balanced one);
+- ``front.csv``: the distinct, feasible (not failed), non-dominated individuals of the final
+  generation; ``infeasible.csv``: its distinct failed individuals with their reasons (diagnosis);
+  ``individuals.json`` and ``trajectory_<name>.csv`` for the individuals of thesis section 8.3.3
+  (most efficient, most accurate and balanced, among the feasible front); when two of them are the
+  same individual the later name is written as ``{"same_as": "<first>"}``, never twice;
 - ``pareto.png``, ``convergence.png``, ``altitude_velocity.png``, ``kepler.png``.
 
 ``--algorithm moead`` (default, as the thesis) evaluates one individual at a time;
@@ -25,6 +35,10 @@ gets a directory ``t0_<t0>s/seed_<seed>/`` with:
 problem's ``batch_fitness`` (the fast path on all cores): same decomposition and operators, but
 the neighbourhood is updated once per generation instead of after each child, so the two do not
 give identical fronts for the same seed.
+
+``--failure-rule strict`` (default) penalises every ascent that does not reach the target altitude
+or breaks a Table 8.6 limit by more than 2 %; ``--failure-rule thesis`` is eq 5.14 as the thesis
+applies it (ground, alpha range, twice a Table 8.6 limit). See gnc/objectives.py.
 """
 
 from __future__ import annotations
@@ -35,6 +49,8 @@ import json
 import math
 import os
 import pickle
+import shutil
+import signal
 import sys
 import time
 import tomllib
@@ -46,6 +62,16 @@ import pandas as pd
 from .vehicle.tables import DEFAULT_TABLE_DIR
 
 THESIS_LAUNCH_TIMES = (0, 600, -600, 1200, -1200, 1800, -1800, 3600, -3600, 7200, -7200)
+#: seconds per ascent on one core (the 4000 s scenario on this project's machine), for the plan line
+SECONDS_PER_ASCENT = 1.7
+#: |t0| beyond a day is no launch window (the Earth's orientation repeats after a sidereal day)
+MAX_LAUNCH_TIME_S = 86400.0
+#: exit status of a run stopped by Ctrl-C (the shell's 128 + SIGINT)
+EXIT_INTERRUPTED = 130
+
+
+class OptimizeError(ValueError):
+    """A refusal of the optimise command: one line for the user, exit status 2."""
 
 
 def _atomic_write_bytes(path: Path, data: bytes):
@@ -83,23 +109,49 @@ def non_dominated(f: np.ndarray) -> np.ndarray:
     return mask
 
 
-def select_individuals(table: pd.DataFrame) -> dict:
-    """Thesis section 8.3.3: among runs that reach the target altitude, the most efficient (lowest
-    f1), the most accurate (lowest f2) and the balanced one: the knee of the front, where spending
-    more propellant no longer buys accuracy (largest distance below the line joining the two ends)."""
-    reached = table[table["termination_reason"] == "target_altitude_reached"]
-    if reached.empty:
+def feasible_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The individuals that did not fail (column ``failed``; a table without it: reached the target altitude)."""
+    if "failed" in table:
+        return table[~table["failed"].astype(bool)]
+    return table[table["termination_reason"] == "target_altitude_reached"]
+
+
+def _distinct(table: pd.DataFrame, names=None) -> pd.DataFrame:
+    """One row per distinct individual: by decision vector, or by objectives where no decision columns exist."""
+    cols = [c for c in (names or ()) if c in table] or ["f1", "f2"]
+    return table.drop_duplicates(subset=cols)
+
+
+def pareto_front(table: pd.DataFrame, names=None) -> pd.DataFrame:
+    """Distinct, feasible, non-dominated individuals sorted by f1: what ``front.csv`` holds."""
+    feasible = _distinct(feasible_rows(table), names)
+    if feasible.empty:
+        return feasible
+    return feasible[non_dominated(feasible[["f1", "f2"]].to_numpy())].sort_values(["f1", "f2"], kind="stable")
+
+
+def select_individuals(table: pd.DataFrame, names=None) -> dict:
+    """Thesis section 8.3.3, among the feasible front: the most efficient (lowest f1), the most accurate
+    (lowest f2) and the balanced one: the knee of the front, where spending more propellant no longer
+    buys accuracy (largest distance below the line joining the two ends).
+
+    Returns name -> row for distinct individuals; a name that would repeat an individual already
+    chosen maps to that first name (a string): with one point all three are "efficient"; with two
+    the knee is undefined and "balanced" is the efficient end.
+    """
+    front = pareto_front(table, names)
+    if front.empty:
         return {}
-    front = reached[non_dominated(reached[["f1", "f2"]].to_numpy())].sort_values("f1")
-    out = {"efficient": front.iloc[0], "accurate": front.sort_values("f2").iloc[0]}
+    out = {"efficient": front.iloc[0], "accurate": front.iloc[-1] if len(front) > 1 else "efficient"}
     if len(front) >= 3:
         a = front[["f1", "f2"]].to_numpy()
         p, q = a[0], a[-1]
         d = q - p
         dist = ((a[:, 0] - p[0]) * d[1] - (a[:, 1] - p[1]) * d[0]) / max(np.hypot(*d), 1e-300)
+        dist[0] = dist[-1] = -np.inf  # the knee is an interior point, distinct from both ends
         out["balanced"] = front.iloc[int(np.argmax(dist))]
     else:
-        out["balanced"] = front.iloc[len(front) // 2]
+        out["balanced"] = "efficient"
     return out
 
 
@@ -119,6 +171,100 @@ class RunConfig:
     target_raan_deg: float | None = None
     tables: str = str(DEFAULT_TABLE_DIR)
     quiet: bool = False
+    failure_rule: str = "strict"  # gnc.objectives.FAILURE_RULES: "strict" (default) or "thesis" (eq 5.14)
+
+
+def _check_types(values: dict, source: str):
+    """Each setting from a TOML file has its type: a wrong one is named with what is accepted."""
+    def fail(key, accepted):
+        raise OptimizeError(f"{source}: {key} = {values[key]!r} is not {accepted}")
+
+    def is_int(v):
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    def is_num(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    for key in ("population", "generations"):
+        if key in values and not is_int(values[key]):
+            fail(key, "a whole number")
+    for key in ("algorithm", "bounds", "tables", "out", "failure_rule"):
+        if key in values and not isinstance(values[key], str):
+            fail(key, "a string")
+    for key in ("lateral", "quiet"):
+        if key in values and not isinstance(values[key], bool):
+            fail(key, "true or false (a TOML boolean, unquoted)")
+    if "seeds" in values and not (isinstance(values["seeds"], (list, tuple)) and len(values["seeds"]) > 0
+                                  and all(is_int(v) for v in values["seeds"])):
+        fail("seeds", "a non-empty list of whole numbers, e.g. seeds = [100, 200]")
+    if "launch_times" in values and not (isinstance(values["launch_times"], (list, tuple))
+                                         and len(values["launch_times"]) > 0
+                                         and all(is_num(v) for v in values["launch_times"])):
+        fail("launch_times", "a non-empty list of numbers [s], e.g. launch_times = [0, 3600]")
+    if values.get("target_raan_deg") is not None and not is_num(values["target_raan_deg"]):
+        fail("target_raan_deg", "a number [deg]")
+    if "bound_overrides" in values and not isinstance(values["bound_overrides"], dict):
+        fail("bound_overrides", "a table of name = [lower, upper]")
+
+
+def validate_config(config: RunConfig):
+    """Every setting in its accepted range (raises OptimizeError naming the setting and the range)."""
+    from .gnc.objectives import FAILURE_RULES
+    from .problem import resolve_bounds
+    if config.population < 5:
+        raise OptimizeError(f"--population must be at least 5 (MOEA/D neighbourhoods), got {config.population}")
+    if config.generations < 1:
+        raise OptimizeError(f"--generations must be at least 1, got {config.generations}")
+    if config.algorithm not in ("moead", "moead_gen"):
+        raise OptimizeError(f"algorithm must be moead or moead_gen, got {config.algorithm!r}")
+    if config.failure_rule not in FAILURE_RULES:
+        raise OptimizeError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {config.failure_rule!r}")
+    bad_seeds = [s for s in config.seeds if not 0 <= s < 2 ** 32]
+    if bad_seeds:
+        raise OptimizeError(f"seeds must lie in [0, 2^32) (pygmo's unsigned seeds), got {bad_seeds}")
+    if len(set(config.seeds)) != len(config.seeds):
+        raise OptimizeError(f"seeds must be distinct (each gets its own run), got {list(config.seeds)}")
+    bad_t0 = [t for t in config.launch_times if not (math.isfinite(t) and abs(t) <= MAX_LAUNCH_TIME_S)]
+    if bad_t0:
+        raise OptimizeError(f"launch times must be finite and within +-{MAX_LAUNCH_TIME_S:g} s "
+                            f"(thesis Table 8.10: +-7200 s), got {bad_t0}")
+    if len({f"{t:g}" for t in config.launch_times}) != len(config.launch_times):
+        raise OptimizeError(f"launch times must be distinct (each gets its own folder), got {list(config.launch_times)}")
+    if config.target_raan_deg is not None and not (math.isfinite(config.target_raan_deg)
+                                                   and 0.0 <= config.target_raan_deg < 360.0):
+        raise OptimizeError(f"--target-raan-deg must be a finite angle in [0, 360) deg, got {config.target_raan_deg}")
+    if not Path(config.tables).is_dir():
+        raise OptimizeError(f"--tables {config.tables}: no such folder (it holds the vehicle tables)")
+    try:
+        resolve_bounds(config.bounds, config.lateral, config.bound_overrides)
+    except ValueError as exc:
+        raise OptimizeError(str(exc)) from None
+
+
+def run_dirs(config: RunConfig):
+    """(launch time, seed, directory) of every run of the campaign."""
+    root = Path(config.out)
+    return [(t0, seed, root / f"t0_{t0:g}s" / f"seed_{seed}") for t0 in config.launch_times for seed in config.seeds]
+
+
+def plan_text(config: RunConfig) -> str:
+    """One line: what the campaign runs and about how long it takes."""
+    runs = len(config.launch_times) * len(config.seeds)
+    ascents = runs * config.population * (config.generations + 1)
+    hours = ascents * SECONDS_PER_ASCENT / 3600.0
+    return (f"optimize: {len(config.launch_times)} launch time(s) x {len(config.seeds)} seed(s), population "
+            f"{config.population} x {config.generations} generation(s) = {ascents:,} ascents ({config.algorithm}, "
+            f"{'lateral' if config.lateral else 'longitudinal'}, {config.failure_rule} failure rule), about "
+            f"{hours:.2g} CPU-hours at {SECONDS_PER_ASCENT} s per ascent, into {config.out}")
+
+
+def run_key(config: RunConfig, launch_time: float, seed: int) -> str:
+    """Hash of everything a run's results depend on but the generation count (a resume may extend it):
+    settings, launch time, seed, package version and the fingerprints of the code and tables."""
+    from .provenance import case_hash, code_fingerprint, tables_fingerprint
+    settings = {k: v for k, v in dataclasses.asdict(config).items() if k not in ("out", "generations", "quiet")}
+    return case_hash(settings, float(launch_time), int(seed), _versions().get("nasp_drake"), code_fingerprint(),
+                     tables_fingerprint(config.tables))
 
 
 def _make_algorithm(config: RunConfig, seed: int):
@@ -133,12 +279,23 @@ def _make_algorithm(config: RunConfig, seed: int):
 
 def target_raan_from_mock_run(scenario, table_dir) -> float:
     """Thesis section 8.3.1: the RAAN reached at t0 = 0 with the heading guidance on and no deviation
-    (here: the centre of Table 8.13), used as the target RAAN of the lateral campaigns [rad]."""
+    (here: the centre of Table 8.13), used as the target RAAN of the lateral campaigns [rad].
+
+    The mock run must reach the target orbit: a run that fails (e.g. on the alpha limit) has no
+    meaningful RAAN, and the campaign is refused with the way out (--target-raan-deg).
+    """
     from .decision import nominal_decision
     from .simulation.evaluate import evaluate
     from .vehicle.data import load_vehicle
     result = evaluate(nominal_decision(lateral=True, delta_i0_deg=0.0), dataclasses.replace(scenario, launch_time_s=0.0),
                       load_vehicle(Path(table_dir)))
+    if result.failed or result.termination_reason != "target_altitude_reached":
+        altitude_km = (float(np.linalg.norm(result.final_state[0:3])) - 6371.0e3) / 1e3
+        raise OptimizeError(
+            f"the mock run that sets the target RAAN (t0 = 0, centre of Table 8.13, heading guidance) does not reach "
+            f"orbit: it ends on {result.termination_reason} at {result.time_s:.1f} s, {altitude_km:.1f} km"
+            f"{' (' + result.failure_reason + ')' if result.failure_reason else ''}; give the target RAAN with "
+            f"--target-raan-deg DEG (thesis Table 8.11: 306)")
     return float(result.kepler_after_circularisation["raan"])
 
 
@@ -148,6 +305,7 @@ def _current_results(problem, pop) -> dict:
 
 
 def _population_table(problem, pop) -> pd.DataFrame:
+    """One row per individual; every row says whether it failed and why (issue 16)."""
     x, f = pop.get_x(), pop.get_f()
     rows = []
     for xi, fi in zip(x, f):
@@ -155,17 +313,44 @@ def _population_table(problem, pop) -> pd.DataFrame:
         row = dict(zip(problem.names, map(float, xi)))
         row.update(f1=float(fi[0]), f2=float(fi[1]),
                    termination_reason=(r.termination_reason if r is not None else "invalid_decision"),
+                   failed=(bool(r.failed) if r is not None else True),
+                   failure_reason=(r.failure_reason if r is not None else "invalid_decision"),
                    payload_kg=(r.payload_kg if r is not None else 0.0),
-                   final_altitude_m=(float(np.linalg.norm(r.final_state[0:3])) - 6371e3 if r is not None else float("nan")))
+                   final_altitude_m=(float(np.linalg.norm(r.final_state[0:3])) - 6371e3 if r is not None else float("nan")),
+                   max_dynamic_pressure_pa=(r.max_dynamic_pressure_pa if r is not None else float("nan")),
+                   max_heat_flux_wm2=(r.max_heat_flux_wm2 if r is not None else float("nan")),
+                   max_axial_acceleration_g0=(r.max_axial_acceleration_g0 if r is not None else float("nan")))
         rows.append(row)
     return pd.DataFrame(rows)
 
 
+class Interrupted(Exception):
+    """Ctrl-C stopped the run; the message says what was kept and how to go on."""
+
+
+def _on_sigint(signum, frame):
+    """First Ctrl-C: let the generation in progress finish within about one ascent (problem.INTERRUPTED
+    makes the rest of it skip), then stop; a second Ctrl-C aborts at once (default handler)."""
+    from . import problem as problem_module
+    problem_module.INTERRUPTED = True
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    print("\ninterrupt: stopping after the current ascent (Ctrl-C again to abort at once)", file=sys.stderr,
+          flush=True)
+
+
+def _say(config: RunConfig, text: str):
+    if not config.quiet:
+        print(text, file=sys.stderr, flush=True)
+
+
 def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, resume=False) -> pd.DataFrame:
-    """One MOEA/D run (or its continuation); returns the final population table."""
+    """One MOEA/D run, or its continuation (``resume``: from its checkpoint, up to ``config.generations``,
+    which may be more than the run had: the algorithm state continues, so an extended run equals an
+    uninterrupted one); returns the final population table."""
     import pygmo as pg
     from tqdm import tqdm
 
+    from . import problem as problem_module
     from .gnc.objectives import TargetOrbit
     from .problem import AscentProblem
     from .simulation.evaluate import AscentScenario
@@ -176,17 +361,26 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
     checkpoint = run_dir / "checkpoint.pkl"
     if resume and checkpoint.exists():
         meta = json.loads(run_json.read_text())
+        key = run_key(config, launch_time, seed)
+        if meta.get("run_key") != key:
+            raise OptimizeError(f"{run_dir} was made by other settings, code or tables (run key {meta.get('run_key')}, "
+                                f"now {key}); its algorithm state cannot continue: start a new --out")
         with open(checkpoint, "rb") as fh:
             state = pickle.load(fh)
         algo, pop, generation = state["algorithm"], state["population"], state["generation"]
         problem = pop.problem.extract(AscentProblem)
-        target_raan = meta["target_orbit"]["raan_rad"]
+        if generation > config.generations:
+            raise OptimizeError(f"{run_dir} already has {generation} generations; --generations must be at least that")
+        meta["config"]["generations"] = config.generations
+        meta["finished_unix"] = None
+        _atomic_write_text(run_json, json.dumps(meta, indent=2) + "\n")
     else:
-        base = AscentScenario(launch_time_s=float(launch_time))
+        base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule)
         if config.lateral:
             if config.target_raan_deg is not None:
                 target_raan, source = math.radians(config.target_raan_deg), "given (--target-raan-deg)"
             else:
+                _say(config, "lateral: flying the t0 = 0 mock run for the target RAAN (thesis 8.3.1)")
                 target_raan = target_raan_from_mock_run(base, config.tables)
                 source = "mock run at t0 = 0 with heading guidance (thesis 8.3.1), centre of Table 8.13"
         else:
@@ -195,13 +389,19 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         problem_udp = AscentProblem(scenario, lateral=config.lateral, preset=config.bounds,
                                     bound_overrides=config.bound_overrides, table_dir=config.tables)
         prob = pg.problem(problem_udp)
+        _say(config, f"t0={launch_time:g}s seed={seed}: evaluating the initial population of {config.population} "
+                     "(the first ascent compiles the fast-path kernels on first use, 1-2 min)")
         pop = pg.population(prob, size=config.population, b=pg.bfe(pg.member_bfe()), seed=seed)
+        if problem_module.INTERRUPTED:
+            raise Interrupted(f"interrupted during the initial population of {run_dir}: nothing to resume there; "
+                              "run the command again")
         algo = _make_algorithm(config, seed)
         generation = 0
         problem = pop.problem.extract(AscentProblem)
         meta = {"config": dataclasses.asdict(config), "launch_time_s": launch_time, "seed": seed,
                 "target_orbit": {**{k: float(v) for k, v in scenario.target._asdict().items()}, "raan_rad": target_raan,
                                  "raan_deg": math.degrees(target_raan), "raan_source": source},
+                "failure_rule": config.failure_rule, "run_key": run_key(config, launch_time, seed),
                 "versions": _versions(), "started_unix": time.time(), "finished_unix": None,
                 "decision_names": list(problem.names)}
         _atomic_write_text(run_json, json.dumps(meta, indent=2) + "\n")
@@ -213,6 +413,11 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                desc=f"t0={launch_time:g}s seed={seed}")
     while generation < config.generations:
         pop = algo.evolve(pop)
+        if problem_module.INTERRUPTED:
+            # the generation in progress was cut short: discard it, the checkpoint on disk stays valid
+            bar.close()
+            raise Interrupted(f"interrupted: {run_dir} keeps its checkpoint after generation {generation}; "
+                              f"continue with: python -m nasp_drake.optimize --resume {config.out}")
         generation += 1
         problem = pop.problem.extract(AscentProblem)
         table = _population_table(problem, pop)
@@ -223,7 +428,10 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         problem.last_results.clear()
         problem.last_results.update(current)
         _atomic_write_bytes(checkpoint, pickle.dumps({"algorithm": algo, "population": pop, "generation": generation}))
-        bar.set_postfix(f1=f"{table['f1'].min():.4f}", f2=f"{table['f2'].min():.4f}")
+        feasible = feasible_rows(table)
+        bar.set_postfix(feasible=f"{len(feasible)}/{len(table)}",
+                        f1=f"{feasible['f1'].min():.4f}" if len(feasible) else "-",
+                        f2=f"{feasible['f2'].min():.4f}" if len(feasible) else "-")
         bar.update(1)
     bar.close()
     table = pd.read_csv(run_dir / "generations" / f"gen_{config.generations:04d}.csv")
@@ -235,101 +443,185 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
 
 
 def finish_run(config: RunConfig, run_dir: Path, table: pd.DataFrame, problem):
-    """Front, selected individuals with trajectories, and the plots."""
+    """Front (feasible), infeasible individuals, selected individuals with trajectories, and the plots."""
     from .simulation.evaluate import evaluate
 
-    front = table[non_dominated(table[["f1", "f2"]].to_numpy())].sort_values("f1")
+    names = list(problem.names)
+    front = pareto_front(table, names)
     _atomic_write_text(run_dir / "front.csv", front.to_csv(index=False))
-    chosen = select_individuals(table)
+    infeasible = _distinct(table[table["failed"].astype(bool)], names)
+    _atomic_write_text(run_dir / "infeasible.csv", infeasible.to_csv(index=False))
+    for old in run_dir.glob("trajectory_*.csv"):  # a resumed run may select other individuals
+        old.unlink()
+    chosen = select_individuals(table, names)
+    if not chosen:
+        _say(config, f"{run_dir}: no individual of the final generation is feasible (reaches the target altitude "
+                     "within the Table 8.6 limits): front.csv is empty, see infeasible.csv")
     summary = {}
     trajectories = {}
     for name, row in chosen.items():
-        decision = problem.decision(row[list(problem.names)].to_numpy(dtype=float))
+        if isinstance(row, str):
+            summary[name] = {"same_as": row}
+            continue
+        decision = problem.decision(row[names].to_numpy(dtype=float))
         result = evaluate(decision, problem.scenario, problem.vehicle, trajectory=True, log_every=10)
         trajectories[name] = result.trajectory
         _atomic_write_text(run_dir / f"trajectory_{name}.csv", result.trajectory.to_csv(index=False))
         summary[name] = {"decision": decision.to_dict(), **result.summary()}
     _atomic_write_text(run_dir / "individuals.json", json.dumps(summary, indent=2, default=float) + "\n")
     from . import plots
-    plots.run_plots(run_dir, problem.scenario, trajectories)
+    gens = [run_dir / "generations" / f"gen_{g:04d}.csv" for g in range(config.generations + 1)]
+    plots.run_plots(run_dir, problem.scenario, trajectories, generation_files=[p for p in gens if p.exists()],
+                    decision_names=names)
 
 
 def _parse(argv):
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.optimize", description=__doc__.split("\n\n")[0])
     parser.add_argument("--config", type=Path, help="TOML file with any of these settings (flags override it)")
     parser.add_argument("--out", type=Path, help="campaign directory")
-    parser.add_argument("--resume", type=Path, help="continue the campaign in this directory")
+    parser.add_argument("--resume", type=Path, help="continue the campaign in this directory (with --generations N: "
+                                                    "extend it to N generations)")
+    parser.add_argument("--overwrite", action="store_true", help="delete the runs an existing --out holds and start again")
+    parser.add_argument("--thesis-scale", action="store_true",
+                        help="allow the thesis-scale defaults (population 300, 500 generations) when neither "
+                             "--population nor --generations is given")
     parser.add_argument("--population", type=int, help="population size (thesis: 300)")
     parser.add_argument("--generations", type=int, help="number of generations (thesis: 500)")
-    parser.add_argument("--seeds", type=int, nargs="+", help="seeds (thesis: 100 200 300)")
+    parser.add_argument("--seeds", type=int, nargs="+", help="seeds in [0, 2^32) (thesis: 100 200 300)")
     parser.add_argument("--algorithm", choices=("moead", "moead_gen"), help="pygmo algorithm (default moead)")
     parser.add_argument("--lateral", action="store_true", default=None, help="optimise the lateral parameters too")
     parser.add_argument("--launch-time", type=float, nargs="+", dest="launch_times",
                         help=f"launch time(s) t0 [s] (thesis Table 8.10: {' '.join(map(str, THESIS_LAUNCH_TIMES))})")
     parser.add_argument("--bounds", help="bounds preset: table-8.7, table-8.9 (default) or table-8.13")
-    parser.add_argument("--target-raan-deg", type=float, help="target RAAN [deg] (default: from the t0 = 0 mock run)")
+    parser.add_argument("--target-raan-deg", type=float, help="target RAAN [deg] in [0, 360) (default: from the "
+                                                               "t0 = 0 mock run)")
+    parser.add_argument("--failure-rule", choices=("strict", "thesis"),
+                        help="which ascents are penalised: strict (default: not reaching the target altitude or a "
+                             "Table 8.6 limit broken by > 2 %%) or thesis (eq 5.14)")
     parser.add_argument("--tables", help="directory of the vehicle tables")
-    parser.add_argument("--quiet", action="store_true", default=None, help="no progress bars")
+    parser.add_argument("--quiet", action="store_true", default=None, help="no progress output")
     return parser, parser.parse_args(argv)
 
 
+#: the settings a flag can give (RunConfig field = argparse dest)
+_FLAG_KEYS = ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
+              "target_raan_deg", "tables", "quiet", "failure_rule")
+
+
 def config_from_args(parser, args) -> tuple[RunConfig, bool]:
+    """The campaign's settings (flags over TOML over defaults; a resume: the stored ones, --generations
+    and --quiet only); raises OptimizeError with one line for a refusal."""
     values = {}
     resume = args.resume is not None
     if resume:
+        conflicting = [f"--{k.replace('_', '-')}" for k in _FLAG_KEYS if k not in ("generations", "quiet")
+                       and getattr(args, k) is not None]
+        conflicting += [flag for flag, on in (("--config", args.config is not None), ("--overwrite", args.overwrite),
+                                              ("--thesis-scale", args.thesis_scale)) if on]
+        if conflicting:
+            raise OptimizeError(f"--resume continues the stored settings of {args.resume}; {', '.join(conflicting)} "
+                                "cannot change them (only --generations N, to extend the run, and --quiet may be "
+                                "given); start a new --out for other settings")
         meta_files = sorted(Path(args.resume).glob("t0_*/seed_*/run.json"))
         if not meta_files:
-            parser.exit(2, f"error: {args.resume} holds no run to resume (no t0_*/seed_*/run.json)\n")
+            raise OptimizeError(f"{args.resume} holds no run to resume (no t0_*/seed_*/run.json)")
         values = json.loads(meta_files[0].read_text())["config"]
         values["seeds"] = tuple(values["seeds"])
         values["launch_times"] = tuple(values["launch_times"])
-    elif args.config is not None:
-        try:
-            values = tomllib.loads(Path(args.config).read_text())
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            parser.exit(2, f"error: cannot read config file {args.config}: {exc}\n")
-        known = {f.name for f in dataclasses.fields(RunConfig)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            parser.exit(2, f"error: {args.config}: unknown setting(s) {', '.join(unknown)}; accepted: "
-                        f"{', '.join(sorted(known))}\n")
-    for key in ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
-                "target_raan_deg", "tables", "quiet"):
-        value = getattr(args, key)
-        if value is not None and not (resume and key not in ("quiet",)):
-            values[key] = str(value) if isinstance(value, Path) else (tuple(value) if isinstance(value, list) else value)
-    if resume:
         values["out"] = str(args.resume)
-    if "out" not in values:
-        parser.exit(2, "error: --out DIR (or --resume DIR) is required\n")
+        if args.generations is not None:
+            values["generations"] = args.generations
+        if args.quiet is not None:
+            values["quiet"] = args.quiet
+    else:
+        if args.config is not None:
+            try:
+                values = tomllib.loads(Path(args.config).read_text())
+            except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+                raise OptimizeError(f"cannot read config file {args.config}: {exc}") from None
+            known = {f.name for f in dataclasses.fields(RunConfig)}
+            unknown = sorted(set(values) - known)
+            if unknown:
+                raise OptimizeError(f"{args.config}: unknown setting(s) {', '.join(unknown)}; accepted: "
+                                    f"{', '.join(sorted(known))}")
+            _check_types(values, str(args.config))
+            if "launch_times" in values:
+                values["launch_times"] = tuple(float(v) for v in values["launch_times"])
+            if "seeds" in values:
+                values["seeds"] = tuple(values["seeds"])
+        for key in _FLAG_KEYS:
+            value = getattr(args, key)
+            if value is not None:
+                values[key] = str(value) if isinstance(value, Path) else (tuple(value) if isinstance(value, list)
+                                                                          else value)
+        if "out" not in values:
+            raise OptimizeError("--out DIR (or --resume DIR) is required")
     config = RunConfig(**values)
-    if config.population < 5:
-        parser.exit(2, f"error: --population must be at least 5 (MOEA/D neighbourhoods), got {config.population}\n")
-    if config.generations < 1:
-        parser.exit(2, f"error: --generations must be at least 1, got {config.generations}\n")
-    if config.algorithm not in ("moead", "moead_gen"):
-        parser.exit(2, f"error: algorithm must be moead or moead_gen, got {config.algorithm!r}\n")
-    from .problem import BOUND_PRESETS, resolve_bounds
-    try:
-        resolve_bounds(config.bounds, config.lateral, config.bound_overrides)
-    except ValueError as exc:
-        parser.exit(2, f"error: {exc}\n")
+    validate_config(config)
+    if not resume and "population" not in values and "generations" not in values and not args.thesis_scale:
+        # the defaults are the thesis's 300 x 500 per run, tens of CPU-hours: never started by accident
+        raise OptimizeError(f"no --population/--generations given: the defaults are the thesis scale "
+                            f"({plan_text(config).removeprefix('optimize: ')}); give them (e.g. --population 24 "
+                            "--generations 3 for a first look) or add --thesis-scale")
     return config, resume
 
 
-def main(argv=None):
-    parser, args = _parse(argv)
-    config, resume = config_from_args(parser, args)
+def prepare_out(config: RunConfig, resume: bool, overwrite: bool):
+    """Check that --out can hold the campaign; refuse to mix with earlier runs (or delete them: --overwrite)."""
     root = Path(config.out)
-    root.mkdir(parents=True, exist_ok=True)
-    for t0 in config.launch_times:
-        for seed in config.seeds:
-            run_dir = root / f"t0_{t0:g}s" / f"seed_{seed}"
+    if root.exists() and not root.is_dir():
+        raise OptimizeError(f"--out {root} is a file, not a folder")
+    if not resume:
+        used = [d for _, _, d in run_dirs(config) if d.exists() and any(d.iterdir())]
+        others = sorted(p.parent.name + "/" + p.name for p in root.glob("t0_*/seed_*")) if root.is_dir() else []
+        if (used or others) and not overwrite:
+            raise OptimizeError(f"--out {root} already holds runs ({', '.join(others[:4])}{', ...' if len(others) > 4 else ''}); "
+                                "give a new folder, --resume it, or --overwrite to delete them")
+        if overwrite and root.is_dir():
+            for d in root.glob("t0_*/seed_*"):
+                shutil.rmtree(d)
+            for d in root.glob("t0_*"):
+                if d.is_dir() and not any(d.iterdir()):
+                    d.rmdir()
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        probe = root / ".write_test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise OptimizeError(f"--out {root} cannot be written: {exc.strerror or exc}") from None
+
+
+def main(argv=None):
+    from . import problem as problem_module
+
+    parser, args = _parse(argv)
+    try:
+        config, resume = config_from_args(parser, args)
+        prepare_out(config, resume, args.overwrite)
+    except OptimizeError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    _say(config, plan_text(config))
+    problem_module.INTERRUPTED = False
+    try:
+        previous = signal.signal(signal.SIGINT, _on_sigint)
+    except ValueError:  # not the main thread (e.g. called from a dispatcher's worker thread): no Ctrl-C handling
+        previous = None
+    try:
+        for t0, seed, run_dir in run_dirs(config):
             table = run_one(config, t0, seed, run_dir, resume=resume)
-            if not config.quiet:
-                reached = (table["termination_reason"] == "target_altitude_reached").sum()
-                print(f"{run_dir}: best f1 {table['f1'].min():.4f}, best f2 {table['f2'].min():.4f}, "
-                      f"{reached}/{len(table)} reach 120 km")
+            feasible = feasible_rows(table)
+            _say(config, f"{run_dir}: {len(feasible)}/{len(table)} feasible (reach 120 km within the Table 8.6 limits)"
+                 + (f", best f1 {feasible['f1'].min():.4f}, best f2 {feasible['f2'].min():.4f}" if len(feasible) else ""))
+    except Interrupted as exc:
+        print(str(exc), file=sys.stderr, flush=True)
+        return EXIT_INTERRUPTED
+    except OptimizeError as exc:
+        parser.exit(2, f"error: {exc}\n")
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+        problem_module.INTERRUPTED = False
     return 0
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .decision import LATERAL_NAMES, LONGITUDINAL_NAMES, TABLE_8_13, Decision
+from .decision import LATERAL_NAMES, LONGITUDINAL_NAMES, TABLE_8_13, Decision, domain_text, in_domain
 from .simulation.evaluate import AscentScenario, evaluate, evaluate_batch
 from .vehicle.tables import DEFAULT_TABLE_DIR
 
@@ -52,9 +52,14 @@ def resolve_bounds(preset: str, lateral: bool, overrides: dict | None = None):
     if lateral:
         bounds.update(LATERAL_BOUNDS)
     names = LATERAL_NAMES if lateral else LONGITUDINAL_NAMES
+    if not isinstance(overrides or {}, dict):
+        raise ValueError(f"bound_overrides must be a table of name = [lower, upper], got {overrides!r}")
     for key, value in (overrides or {}).items():
         if key not in names:
             raise ValueError(f"unknown decision parameter {key!r} in bounds; accepted: {', '.join(names)}")
+        if (not isinstance(value, (list, tuple)) or len(value) != 2
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+            raise ValueError(f"bounds of {key} must be a pair of numbers [lower, upper], got {value!r}")
         lo, hi = (float(v) for v in value)
         bounds[key] = (lo, hi)
     lower = np.array([bounds[n][0] for n in names], dtype=float)
@@ -62,7 +67,27 @@ def resolve_bounds(preset: str, lateral: bool, overrides: dict | None = None):
     bad = [n for n, lo, hi in zip(names, lower, upper) if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi)]
     if bad:
         raise ValueError(f"bounds with lower > upper (or not finite) for {', '.join(bad)}")
+    outside = [f"{n} [{lo:g}, {hi:g}] (meaningful range {domain_text(n)})" for n, lo, hi in zip(names, lower, upper)
+               if not (in_domain(n, lo) and in_domain(n, hi))]
+    if outside:
+        raise ValueError(f"bounds outside the meaningful range: {'; '.join(outside)}")
     return names, lower, upper
+
+
+# Ctrl-C during an optimisation (optimize.py installs the handler): once set, the remaining
+# evaluations of the generation in progress are skipped (given the penalty without flying them) so
+# that pygmo returns within about one ascent (one batch chunk on the fast path); the caller then
+# discards that generation and keeps the checkpoint of the last finished one. A module-level flag
+# because pygmo evaluates copies of the problem, never the instance the caller holds.
+INTERRUPTED = False
+
+
+
+def batch_chunk() -> int:
+    """batch_fitness flies a generation in chunks of this many ascents so that an interrupt is seen
+    between chunks (numba's parallel loop cannot be interrupted); the results do not depend on it."""
+    import numba
+    return max(32, 4 * numba.get_num_threads())
 
 
 class AscentProblem:
@@ -105,6 +130,8 @@ class AscentProblem:
             return None
 
     def fitness(self, x):
+        if INTERRUPTED:
+            return [1.0, 1.0]  # never recorded: the generation is discarded
         decision = self._decode(x)
         if decision is None:
             self._record(x, None)
@@ -117,7 +144,13 @@ class AscentProblem:
         dvs = np.asarray(dvs, dtype=float).reshape(-1, len(self.names))
         decisions = [self._decode(x) for x in dvs]
         valid = [d for d in decisions if d is not None]
-        results = iter(evaluate_batch(valid, self.scenario, self.vehicle) if valid else [])
+        flown = []
+        chunk = batch_chunk()
+        for start in range(0, len(valid), chunk):
+            if INTERRUPTED:
+                return np.ones(2 * len(dvs))  # never recorded: the generation is discarded
+            flown += evaluate_batch(valid[start:start + chunk], self.scenario, self.vehicle)
+        results = iter(flown)
         out = []
         for x, d in zip(dvs, decisions):
             r = next(results) if d is not None else None

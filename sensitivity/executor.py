@@ -9,6 +9,19 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
+import threading
+import time
+
+
+def _exit_with_parent(parent_pid: int):
+    """Worker initializer: end this worker when the sweep that started it is gone (even after a SIGKILL
+    of the sweep, which runs no cleanup), so no orphaned worker keeps computing."""
+    def watch():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(1.0)
+    threading.Thread(target=watch, daemon=True).start()
 
 
 class LocalExecutor:
@@ -26,7 +39,10 @@ class LocalExecutor:
                 except Exception as exc:  # noqa: BLE001 - recorded with its run
                     yield i, exc
             return
-        with cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=mp.get_context("spawn")) as pool:
+        pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=mp.get_context("spawn"),
+                                      initializer=_exit_with_parent, initargs=(os.getpid(),))
+        finished = False
+        try:
             futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
             for future in cf.as_completed(futures):
                 i = futures[future]
@@ -34,6 +50,18 @@ class LocalExecutor:
                     yield i, future.result()
                 except Exception as exc:  # noqa: BLE001 - a crashed worker loses its run only
                     yield i, exc
+            finished = True
+        finally:
+            if finished:
+                pool.shutdown(wait=True)
+            else:
+                # interrupted (Ctrl-C, SIGTERM) or abandoned: stop the workers now instead of finishing the queue
+                processes = list((pool._processes or {}).values())
+                pool.shutdown(wait=False, cancel_futures=True)
+                for proc in processes:
+                    proc.terminate()
+                for proc in processes:
+                    proc.join(timeout=5)
 
 
 class DaskExecutor:

@@ -7,13 +7,20 @@
         --seed 1 --sobol --out runs/mc
     python -m sensitivity.sweep ... --scheduler tcp://host:8786      # run on a Dask cluster
 
-Writes ``DIR/results.jsonl`` as runs finish (a crashed worker loses only its run; running the same
-command again skips the finished ones), then ``DIR/sweep.csv`` (one row per run: parameter, level,
-termination reason, reached target, final altitude, payload, f1, f2, maxima of dynamic pressure,
-heat flux and axial acceleration), ``DIR/run.json`` and plots: altitude against time per level
-(cf. thesis Figs 9.17-9.29) and the outputs against the level; for Monte Carlo the success rate
-with its 95 % Wilson interval, the payload distribution, scatter plots and (``--sobol``) first-order
-and total Sobol indices of the payload (Saltelli sampling, Jansen estimator).
+Writes ``DIR/results.jsonl`` as runs finish (a crashed worker loses only its run), then
+``DIR/sweep.csv`` (one row per run: parameter, level, termination reason, reached target, failed
+and failure reason (gnc.objectives), final altitude, payload, f1, f2, maxima of dynamic pressure,
+heat flux and axial acceleration, and ``case_hash``), ``DIR/run.json`` and plots: altitude against
+time per level (cf. thesis Figs 9.17-9.29) and the outputs against the level; for Monte Carlo the
+success rate (runs that did not fail) with its 95 % Wilson interval, the payload distribution,
+scatter plots and (``--sobol``) first-order and total Sobol indices of the payload (Saltelli
+sampling, Jansen estimator).
+
+Reuse: every stored result carries the hash of its full case (decision vector, launch time,
+perturbations and levels, failure rule, package version, fingerprints of the code and the tables;
+nasp_drake.provenance). Running a command again reuses exactly the results whose hash matches and
+flies the rest; results of other cases in the folder (another vector, another --param) are never
+reused nor reported. Ctrl-C or a kill stops the worker processes with the sweep.
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ import dataclasses
 import json
 import math
 import os
+import signal
 import sys
 import time
 import tomllib
@@ -43,25 +51,39 @@ def _vehicle(table_dir):
     return _VEHICLES[table_dir]
 
 
+def case_key(case: dict) -> str:
+    """Hash of everything a case's result depends on (the index, a position in one sweep, is not part of it)."""
+    from nasp_drake.optimize import _versions
+    from nasp_drake.provenance import case_hash, code_fingerprint, tables_fingerprint
+    content = {k: v for k, v in case.items() if k not in ("index", "tables")}
+    return case_hash(content, _versions().get("nasp_drake"), code_fingerprint(), tables_fingerprint(case["tables"]))
+
+
 def run_case(case: dict) -> dict:
     """One perturbed ascent on the fast path (picklable: runs in worker processes or on Dask)."""
     from nasp_drake.decision import Decision
     from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 
     decision = Decision(**case["decision"])
-    scenario = AscentScenario(launch_time_s=case["launch_time_s"])
+    scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"))
     scenario, decision = catalogue.apply_all(scenario, decision, case["levels"])
     result = evaluate(decision, scenario, _vehicle(case["tables"]), trajectory=True, log_every=case.get("log_every", 20))
     traj = result.trajectory
     return {
-        "index": case["index"], **{f"level_{k}": v for k, v in case["levels"].items()},
+        "index": case["index"], "case_hash": case.get("case_hash") or case_key(case),
+        **{f"level_{k}": v for k, v in case["levels"].items()},
         "termination_reason": result.termination_reason,
         "reached_target": result.termination_reason == "target_altitude_reached",
+        "failed": bool(result.failed), "failure_reason": result.failure_reason,
         "final_altitude_m": float(traj["altitude_m"].iloc[-1]), "payload_kg": result.payload_kg,
         "f1": result.f1, "f2": result.f2, "max_dynamic_pressure_pa": result.max_dynamic_pressure_pa,
         "max_heat_flux_wm2": result.max_heat_flux_wm2, "max_axial_acceleration_g0": result.max_axial_acceleration_g0,
         "t_s": traj["t_s"].tolist(), "altitude_m": traj["altitude_m"].tolist(),
     }
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def parse_distribution(text: str):
@@ -115,23 +137,36 @@ def sobol_indices(f_a, f_b, f_ab):
 
 
 def _load_done(path: Path) -> dict:
+    """Stored results by case hash (rows without one, from older versions, are never reused)."""
     done = {}
     if path.exists():
         for line in path.read_text().splitlines():
             try:
                 row = json.loads(line)
-                done[row["index"]] = row
-            except (json.JSONDecodeError, KeyError):
-                continue  # a line cut by a crash
+                done[row["case_hash"]] = row
+            except (json.JSONDecodeError, KeyError, TypeError):
+                continue  # a line cut by a crash, or a row of an older version
     return done
 
 
 def run_cases(cases, out: Path, executor, quiet=False):
-    """Run what is not in results.jsonl yet; append each result as it arrives."""
+    """Run the cases whose full-case hash is not in results.jsonl yet; append each result as it arrives.
+
+    A stored row is reused only for the case with the same hash (same decision vector, launch time,
+    perturbations and levels, settings, code and tables); it gets the index of the case it now answers.
+    """
     from tqdm import tqdm
+    for c in cases:
+        c.setdefault("case_hash", case_key(c))
     log = out / "results.jsonl"
     done = _load_done(log)
-    todo = [c for c in cases if c["index"] not in done]
+    todo = [c for c in cases if c["case_hash"] not in done]
+    if not quiet:
+        wanted = {c["case_hash"] for c in cases}
+        stale = sum(1 for h in done if h not in wanted)
+        print(f"sweep: {len(cases)} run(s) into {out}: {len(cases) - len(todo)} reused (same case hash), "
+              f"{len(todo)} to fly" + (f", {stale} stored result(s) of other cases ignored" if stale else "")
+              + " (the first ascent of each worker compiles the kernels, 1-2 min)", file=sys.stderr, flush=True)
     errors = {}
     with open(log, "a") as fh, tqdm(total=len(cases), initial=len(cases) - len(todo), disable=quiet, unit="run") as bar:
         for i, result in executor.map_unordered(run_case, todo):
@@ -140,9 +175,19 @@ def run_cases(cases, out: Path, executor, quiet=False):
             else:
                 fh.write(json.dumps(result) + "\n")
                 fh.flush()
-                done[result["index"]] = result
+                done[result["case_hash"]] = result
             bar.update(1)
-    return [done[c["index"]] for c in cases if c["index"] in done], errors
+    rows = []
+    for c in cases:
+        if c["case_hash"] in done:
+            rows.append({**done[c["case_hash"]], "index": c["index"]})
+    return rows, errors
+
+
+#: axis labels of the sweep outputs (name [unit])
+OUTPUT_LABELS = {"payload_kg": "payload [kg]", "f1": "f1, normalised propellant [-]", "f2": "f2, target orbit [-]",
+                 "max_dynamic_pressure_pa": "max dynamic pressure [Pa]", "max_heat_flux_wm2": "max heat flux [W/m^2]",
+                 "max_axial_acceleration_g0": "max axial acceleration [g0]", "final_altitude_m": "final altitude [m]"}
 
 
 def _plots(out, table, rows, parameter=None):
@@ -161,11 +206,21 @@ def _plots(out, table, rows, parameter=None):
     plt.close(fig)
     if parameter:
         col = f"level_{parameter}"
-        fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+        p = catalogue.get(parameter)
+        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
         t = table.sort_values(col)
-        for ax, y in zip(axes, ("payload_kg", "f2", "final_altitude_m")):
-            ax.plot(t[col], t[y], "o-")
-            ax.set(xlabel=f"{parameter} [{catalogue.get(parameter).unit}]", ylabel=y)
+        failed = t["failed"].astype(bool).to_numpy() if "failed" in t else np.zeros(len(t), bool)
+        # the final altitude is the 120 km termination for every run that reaches orbit (its 1-13 m
+        # overshoot is one RK4 step, meaningless): the limits that matter are shown instead
+        for ax, y in zip(axes, ("payload_kg", "f2", "max_dynamic_pressure_pa")):
+            ax.plot(t[col], t[y], "-", c="0.6", lw=1)
+            ax.scatter(t.loc[~failed, col], t.loc[~failed, y], c="tab:blue", s=16, label="reaches orbit")
+            ax.scatter(t.loc[failed, col], t.loc[failed, y], c="tab:red", marker="x", s=20, label="failed")
+            ax.set(xlabel=f"{parameter.replace('_', ' ')} [{p.unit}]", ylabel=OUTPUT_LABELS[y])
+        axes[2].axhline(95e3, c="k", ls="--", lw=1, label="Table 8.6 limit")
+        axes[0].legend(fontsize=7)
+        axes[2].legend(fontsize=7)
+        fig.suptitle(f"outputs against the {p.enters}")
         fig.tight_layout()
         fig.savefig(out / "outputs_vs_level.png", dpi=120)
         plt.close(fig)
@@ -187,6 +242,8 @@ def main(argv=None):
     parser.add_argument("--scheduler", help="Dask scheduler address (default: local processes)")
     parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
+    parser.add_argument("--failure-rule", choices=("strict", "thesis"), default="strict",
+                        help="which runs count as failed (gnc.objectives): strict (default) or thesis (eq 5.14)")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
@@ -198,13 +255,36 @@ def main(argv=None):
     try:
         if (args.param is None) == (args.monte_carlo is None):
             raise ValueError("give exactly one of --param NAME (one at a time) or --monte-carlo N")
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        if not 0 <= args.seed < 2 ** 63:
+            raise ValueError(f"--seed must lie in [0, 2^63), got {args.seed}")
+        if args.levels and not all(math.isfinite(v) for v in args.levels):
+            raise ValueError(f"--levels must be finite numbers, got {args.levels}")
+        if args.launch_time is not None and not (math.isfinite(args.launch_time) and abs(args.launch_time) <= 86400.0):
+            raise ValueError(f"--launch-time must be finite and within +-86400 s (thesis Table 8.10: +-7200 s), "
+                             f"got {args.launch_time}")
+        if args.out.exists() and not args.out.is_dir():
+            raise ValueError(f"--out {args.out} is a file, not a folder")
+        if args.tables is not None and not Path(args.tables).is_dir():
+            raise ValueError(f"--tables {args.tables}: no such folder (it holds the vehicle tables)")
         launch_time = args.launch_time
         if args.from_run:
-            individuals = json.loads((args.from_run / "individuals.json").read_text())
-            if args.individual not in individuals:
-                raise ValueError(f"{args.from_run} has no {args.individual!r} individual; it has {sorted(individuals)}")
-            decision = Decision(**individuals[args.individual]["decision"])
-            meta = json.loads((args.from_run / "run.json").read_text())
+            if not (args.from_run / "individuals.json").is_file() or not (args.from_run / "run.json").is_file():
+                raise ValueError(f"--from-run {args.from_run}: not a finished optimisation run (needs individuals.json "
+                                 "and run.json, in a t0_*/seed_* folder of an optimize --out)")
+            try:
+                individuals = json.loads((args.from_run / "individuals.json").read_text())
+                meta = json.loads((args.from_run / "run.json").read_text())
+            except (OSError, json.JSONDecodeError) as exc:
+                raise ValueError(f"--from-run {args.from_run}: cannot read it: {exc}") from None
+            entry = individuals.get(args.individual)
+            if isinstance(entry, dict) and "same_as" in entry:  # the selection named one individual twice
+                entry = individuals.get(entry["same_as"])
+            if not isinstance(entry, dict) or "decision" not in entry:
+                raise ValueError(f"{args.from_run} has no {args.individual!r} individual; it has "
+                                 f"{sorted(k for k, v in individuals.items() if 'decision' in v)}")
+            decision = Decision(**entry["decision"])
             launch_time = meta["launch_time_s"] if launch_time is None else launch_time
         elif args.decision_vector:
             decision = Decision.from_json(args.decision_vector)
@@ -212,7 +292,8 @@ def main(argv=None):
             decision = nominal_decision()
         launch_time = 0.0 if launch_time is None else launch_time
         tables = str(args.tables or DEFAULT_TABLE_DIR)
-        base = {"decision": dataclasses.asdict(decision), "launch_time_s": launch_time, "tables": tables}
+        base = {"decision": dataclasses.asdict(decision), "launch_time_s": launch_time, "tables": tables,
+                "failure_rule": args.failure_rule}
         dists = []
         if args.param:
             p = catalogue.get(args.param)
@@ -246,10 +327,28 @@ def main(argv=None):
         parser.exit(2, f"error: {exc}\n")
 
     out = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with open(out / "results.jsonl", "a"):
+            pass
+    except OSError as exc:
+        parser.exit(2, f"error: --out {out} cannot be written: {exc.strerror or exc}\n")
     started = time.time()
-    rows, errors = run_cases(cases, out, make_executor(args.scheduler, args.workers), quiet=args.quiet)
+    # a kill (SIGTERM) unwinds like Ctrl-C, so the executor stops its worker processes
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        rows, errors = run_cases(cases, out, make_executor(args.scheduler, args.workers), quiet=args.quiet)
+    except KeyboardInterrupt:
+        print(f"interrupted: the finished runs are kept in {out / 'results.jsonl'}; the same command flies the rest",
+              file=sys.stderr, flush=True)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     table = pd.DataFrame([{k: v for k, v in r.items() if k not in ("t_s", "altitude_m")} for r in rows])
+    if table.empty:
+        print(f"error: none of the {len(cases)} run(s) finished; first error: {next(iter(errors.values()), '-')}",
+              file=sys.stderr)
+        return 1
     if args.param:
         table.insert(0, "parameter", args.param)
         table = table.rename(columns={f"level_{args.param}": "level"})
@@ -259,7 +358,7 @@ def main(argv=None):
     table.to_csv(out / "sweep.csv", index=False)
     summary = {"runs": len(cases), "finished": len(rows), "errors": errors}
     if args.monte_carlo and len(rows):
-        ok = int((table["reached_target"] & (table["f1"] < 1.0)).sum())
+        ok = int((~table["failed"].astype(bool)).sum())
         summary["success_rate"] = ok / len(table)
         summary["success_rate_95ci"] = wilson_interval(ok, len(table))
         summary["payload_kg"] = {k: float(v) for k, v in table["payload_kg"].describe().items()}
@@ -279,8 +378,12 @@ def main(argv=None):
         axes[0].hist(table["payload_kg"], bins=20)
         axes[0].set(xlabel="payload [kg]", ylabel="runs", title="payload distribution")
         for ax, (name, *_rest) in zip(axes[1:], dists):
-            ax.scatter(table[f"level_{name}"], table["payload_kg"], s=8, c=table["reached_target"], cmap="coolwarm")
-            ax.set(xlabel=f"{name} [{catalogue.get(name).unit}]", ylabel="payload [kg]")
+            ok = ~table["failed"].astype(bool)
+            ax.scatter(table.loc[ok, f"level_{name}"], table.loc[ok, "payload_kg"], s=8, c="tab:blue", label="reaches orbit")
+            ax.scatter(table.loc[~ok, f"level_{name}"], table.loc[~ok, "payload_kg"], s=10, c="tab:red", marker="x",
+                       label="failed")
+            ax.set(xlabel=f"{name.replace('_', ' ')} [{catalogue.get(name).unit}]", ylabel="payload [kg]")
+            ax.legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(out / "monte_carlo.png", dpi=120)
         plt.close(fig)
