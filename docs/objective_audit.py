@@ -27,6 +27,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+# run the checkout this script lives in, not whatever nasp_drake is installed
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
 LIMITS = {"max_dynamic_pressure_pa": 95.0e3, "max_heat_flux_wm2": 8.0e6, "max_axial_acceleration_g0": 1.0}
 TOLERANCE = 0.02
 
