@@ -81,7 +81,17 @@ def symmetry():
     return pd.DataFrame(rows)
 
 
+def _require_tabulate():
+    """pandas writes the Markdown tables through tabulate, which only the 'digitize' extra installs."""
+    try:
+        import tabulate  # noqa: F401
+    except ImportError:
+        sys.exit('error: tables/digitize/report.py writes Markdown tables with tabulate, which the "digitize" extra '
+                 'installs: python -m pip install -e ".[digitize]" (or: python -m pip install tabulate)')
+
+
 def main():
+    _require_tabulate()
     summary = pd.DataFrame([table_summary(n, s) for n, s in sorted(manifests().items())])
     sym = symmetry()
     with pd.option_context("display.width", 250, "display.max_columns", 20, "display.max_colwidth", 60):
