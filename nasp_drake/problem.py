@@ -6,8 +6,11 @@ Decision-vector layout (degrees and kilometres, as the thesis tables; see nasp_d
                        max_equivalence_ratio
     lateral (15):      the same, then delta_i0_deg, steepness, x_half
 
-Objectives: f1 (eq 5.17, penalised by eq 5.14 for failed runs) and f2 (eq 5.18 longitudinal,
-eq 5.30 lateral), after the circularisation of eqs 5.22-5.23. ``batch_fitness`` runs the fast
+Objectives: f1 (eq 5.17) and f2 (eq 5.18 longitudinal, eq 5.30 lateral), after the
+circularisation of eqs 5.22-5.23; a failed run gets f1 = f2 = 1 (eq 5.14) by the scenario's
+``failure_rule`` ("strict" by default: not reaching the target altitude, or a Table 8.6 limit
+broken by more than 2 %; "thesis": eq 5.14 as printed; see gnc/objectives.py). A vector outside
+the model's domain (decision.DOMAIN, pull-up above cut-off) is failed without flying. ``batch_fitness`` runs the fast
 path on all cores. The problem pickles cleanly: it holds the scenario, the bounds and the table
 directory, and loads the vehicle tables again where it is unpickled.
 """
