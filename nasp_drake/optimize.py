@@ -393,8 +393,12 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                      "(the first ascent compiles the fast-path kernels on first use, 1-2 min)")
         pop = pg.population(prob, size=config.population, b=pg.bfe(pg.member_bfe()), seed=seed)
         if problem_module.INTERRUPTED:
-            raise Interrupted(f"interrupted during the initial population of {run_dir}: nothing to resume there; "
-                              "run the command again")
+            shutil.rmtree(run_dir)  # nothing of this run is finished: leave no half-made folder behind
+            raise Interrupted(f"interrupted during the initial population of {run_dir} (removed, nothing finished "
+                              f"there); continue with: python -m nasp_drake.optimize --resume {config.out}"
+                              if resume or any(d.exists() for _, _, d in run_dirs(config)) else
+                              f"interrupted during the initial population of {run_dir} (removed, nothing finished "
+                              "there); run the command again")
         algo = _make_algorithm(config, seed)
         generation = 0
         problem = pop.problem.extract(AscentProblem)

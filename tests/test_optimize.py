@@ -127,9 +127,8 @@ def test_front_holds_distinct_feasible_individuals_and_the_selection_never_repea
     assert select_individuals(table[table["failed"]], names) == {}
 
 
-def test_a_failing_mock_run_is_an_error_that_says_how_to_give_the_raan(tables, monkeypatch):
+def test_a_failing_mock_run_is_an_error_that_says_how_to_give_the_raan(tables):
     from nasp_drake import optimize as O
-    from nasp_drake.simulation import evaluate as E
     from nasp_drake.simulation.evaluate import AscentScenario
     # the real mock run on real tables ends on the alpha limit; here the same outcome on a short
     # scenario: 20 s cannot reach 120 km, so the mock run does not reach orbit
