@@ -476,7 +476,7 @@ def finish_run(config: RunConfig, run_dir: Path, table: pd.DataFrame, problem):
     from . import plots
     gens = [run_dir / "generations" / f"gen_{g:04d}.csv" for g in range(config.generations + 1)]
     plots.run_plots(run_dir, problem.scenario, trajectories, generation_files=[p for p in gens if p.exists()],
-                    decision_names=names)
+                    decision_names=names, lateral=config.lateral)
 
 
 def _parse(argv):

@@ -70,9 +70,10 @@ def _phase_events(df: pd.DataFrame):
     return events
 
 
-def run_plots(run_dir: Path, scenario, trajectories: dict, generation_files=None, decision_names=None):
+def run_plots(run_dir: Path, scenario, trajectories: dict, generation_files=None, decision_names=None, lateral=True):
     """The four plots of an optimisation run. ``generation_files``: the run's own generation tables in
-    order (default: all in ``generations/``); only these are drawn, so no leftover ever reaches a plot."""
+    order (default: all in ``generations/``); only these are drawn, so no leftover ever reaches a plot.
+    ``lateral=False``: the target RAAN is no objective (eq 5.18) and is not drawn."""
     from .optimize import pareto_front
 
     plt = _plt()
@@ -123,6 +124,8 @@ def run_plots(run_dir: Path, scenario, trajectories: dict, generation_files=None
         axes[2].set(xlabel="generation", ylabel="feasible individuals", ylim=(0, max(1.0, s[:, 2].max()) * 1.05),
                     title="individuals reaching 120 km within the limits")
         _integer_ticks(axes[2])
+        from matplotlib.ticker import MaxNLocator
+        axes[2].yaxis.set_major_locator(MaxNLocator(integer=True))
         fig.tight_layout()
         fig.savefig(run_dir / "convergence.png", dpi=120)
         plt.close(fig)
@@ -159,10 +162,12 @@ def run_plots(run_dir: Path, scenario, trajectories: dict, generation_files=None
         axes[1, 0].plot(hkm, df["inclination_deg"], label=name)
         axes[1, 1].plot(hkm, df["raan_deg"], label=name)
     targets = ((R_EARTH_MEAN + target.altitude) / 1e3, 0.0, math.degrees(target.inclination), math.degrees(target.raan))
-    for ax, label, value in zip(axes.ravel(), ("a [km]", "e [-]", "i [deg]", "RAAN [deg]"), targets):
-        ax.axhline(value, c="k", ls=":", lw=1, label=f"target {value:.6g}")
+    for k, (ax, label, value) in enumerate(zip(axes.ravel(), ("a [km]", "e [-]", "i [deg]", "RAAN [deg]"), targets)):
+        if k < 3 or lateral:
+            ax.axhline(value, c="k", ls=":", lw=1, label=f"target {value:.6g}")
         ax.set(xlabel="altitude [km]", ylabel=label)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     if not trajectories:
         fig.text(0.5, 0.5, "no feasible individual to draw", ha="center", va="center")
     fig.suptitle("Kepler elements against altitude, target orbit dotted (cf. thesis Fig 8.14)")
