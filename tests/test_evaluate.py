@@ -11,7 +11,8 @@ from nasp_drake.simulation.evaluate import AscentScenario, evaluate, evaluate_ba
 from synthetic import synthetic_vehicle
 
 VEHICLE = synthetic_vehicle()
-SCENARIO = AscentScenario(duration_s=15.0)
+# 15 s of flight never reaches 120 km: the thesis failure rule keeps its objectives unpenalised, to compare
+SCENARIO = AscentScenario(duration_s=15.0, failure_rule="thesis")
 
 
 def test_batch_equals_one_by_one_and_does_not_depend_on_threads():
@@ -43,9 +44,13 @@ def test_zero_perturbation_reproduces_the_unperturbed_run_and_a_bias_changes_it(
 
 
 def test_trajectory_has_the_simulate_columns_and_reference_values():
-    r = evaluate(nominal_decision(), SCENARIO, VEHICLE, trajectory=True, log_every=10)
+    r = evaluate(nominal_decision(), dataclasses.replace(SCENARIO, failure_rule="strict"), VEHICLE, trajectory=True,
+                 log_every=10)
     for col in ("t_s", "altitude_m", "alpha_deg", "gamma_ref_deg", "alpha_cmd_deg", "bank_cmd_deg", "raan_deg"):
         assert col in r.trajectory.columns
     assert r.trajectory["t_s"].iloc[-1] == pytest.approx(15.0)
     assert r.termination_reason == "time_limit"
-    assert r.failed is False and 0.0 < r.f1 < 1.0
+    # by default a run that does not reach 120 km is failed (issue 16); the thesis rule evaluates it as it is
+    assert r.failed is True and r.failure_reason == "target_altitude_not_reached" and r.f1 == 1.0
+    thesis = evaluate(nominal_decision(), SCENARIO, VEHICLE)
+    assert thesis.failed is False and 0.0 < thesis.f1 < 1.0 and thesis.payload_kg > 0.0
