@@ -172,6 +172,7 @@ class RunConfig:
     tables: str = str(DEFAULT_TABLE_DIR)
     quiet: bool = False
     failure_rule: str = "strict"  # gnc.objectives.FAILURE_RULES: "strict" (default) or "thesis" (eq 5.14)
+    mock_decision_vector: str | None = None  # JSON decision vector of the lateral mock run (default: Table 8.13 centre)
 
 
 def _check_types(values: dict, source: str):
@@ -188,7 +189,7 @@ def _check_types(values: dict, source: str):
     for key in ("population", "generations"):
         if key in values and not is_int(values[key]):
             fail(key, "a whole number")
-    for key in ("algorithm", "bounds", "tables", "out", "failure_rule"):
+    for key in ("algorithm", "bounds", "tables", "out", "failure_rule", "mock_decision_vector"):
         if key in values and not isinstance(values[key], str):
             fail(key, "a string")
     for key in ("lateral", "quiet"):
@@ -233,6 +234,12 @@ def validate_config(config: RunConfig):
     if config.target_raan_deg is not None and not (math.isfinite(config.target_raan_deg)
                                                    and 0.0 <= config.target_raan_deg < 360.0):
         raise OptimizeError(f"--target-raan-deg must be a finite angle in [0, 360) deg, got {config.target_raan_deg}")
+    if config.mock_decision_vector is not None:
+        from .decision import Decision
+        try:
+            Decision.from_json(config.mock_decision_vector)
+        except ValueError as exc:
+            raise OptimizeError(f"--mock-decision-vector: {exc}") from None
     if not Path(config.tables).is_dir():
         raise OptimizeError(f"--tables {config.tables}: no such folder (it holds the vehicle tables)")
     try:
@@ -277,25 +284,31 @@ def _make_algorithm(config: RunConfig, seed: int):
     return pg.algorithm(uda)
 
 
-def target_raan_from_mock_run(scenario, table_dir) -> float:
-    """Thesis section 8.3.1: the RAAN reached at t0 = 0 with the heading guidance on and no deviation
-    (here: the centre of Table 8.13), used as the target RAAN of the lateral campaigns [rad].
+def target_raan_from_mock_run(scenario, table_dir, decision_file=None) -> float:
+    """Thesis section 8.3.1: the RAAN reached at t0 = 0 with the heading guidance on and no deviation,
+    used as the target RAAN of the lateral campaigns [rad]. The decision vector is the centre of
+    Table 8.13, or the one in ``decision_file`` (--mock-decision-vector).
 
     The mock run must reach the target orbit: a run that fails (e.g. on the alpha limit) has no
-    meaningful RAAN, and the campaign is refused with the way out (--target-raan-deg).
+    meaningful RAAN, and the campaign is refused with the ways out.
     """
-    from .decision import nominal_decision
+    from .decision import Decision, nominal_decision
     from .simulation.evaluate import evaluate
     from .vehicle.data import load_vehicle
-    result = evaluate(nominal_decision(lateral=True, delta_i0_deg=0.0), dataclasses.replace(scenario, launch_time_s=0.0),
-                      load_vehicle(Path(table_dir)))
+    if decision_file is None:
+        decision, which = nominal_decision(lateral=True, delta_i0_deg=0.0), "centre of Table 8.13"
+    else:
+        decision = dataclasses.replace(Decision.from_json(decision_file), lateral=True, delta_i0_deg=0.0)
+        which = str(decision_file)
+    result = evaluate(decision, dataclasses.replace(scenario, launch_time_s=0.0), load_vehicle(Path(table_dir)))
     if result.failed or result.termination_reason != "target_altitude_reached":
         altitude_km = (float(np.linalg.norm(result.final_state[0:3])) - 6371.0e3) / 1e3
         raise OptimizeError(
-            f"the mock run that sets the target RAAN (t0 = 0, centre of Table 8.13, heading guidance) does not reach "
+            f"the mock run that sets the target RAAN (t0 = 0, {which}, heading guidance) does not reach "
             f"orbit: it ends on {result.termination_reason} at {result.time_s:.1f} s, {altitude_km:.1f} km"
             f"{' (' + result.failure_reason + ')' if result.failure_reason else ''}; give the target RAAN with "
-            f"--target-raan-deg DEG (thesis Table 8.11: 306)")
+            f"--target-raan-deg DEG (thesis Table 8.11: 306) or a vector that reaches orbit with "
+            f"--mock-decision-vector FILE (e.g. examples/decision_t0_0_reaches_orbit.json)")
     return float(result.kepler_after_circularisation["raan"])
 
 
@@ -381,8 +394,9 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                 target_raan, source = math.radians(config.target_raan_deg), "given (--target-raan-deg)"
             else:
                 _say(config, "lateral: flying the t0 = 0 mock run for the target RAAN (thesis 8.3.1)")
-                target_raan = target_raan_from_mock_run(base, config.tables)
-                source = "mock run at t0 = 0 with heading guidance (thesis 8.3.1), centre of Table 8.13"
+                target_raan = target_raan_from_mock_run(base, config.tables, config.mock_decision_vector)
+                source = ("mock run at t0 = 0 with heading guidance (thesis 8.3.1), "
+                          + (config.mock_decision_vector or "centre of Table 8.13"))
         else:
             target_raan, source = TargetOrbit().raan, "unused (longitudinal)"
         scenario = dataclasses.replace(base, target=TargetOrbit()._replace(raan=target_raan))
@@ -499,6 +513,8 @@ def _parse(argv):
     parser.add_argument("--bounds", help="bounds preset: table-8.7, table-8.9 (default) or table-8.13")
     parser.add_argument("--target-raan-deg", type=float, help="target RAAN [deg] in [0, 360) (default: from the "
                                                                "t0 = 0 mock run)")
+    parser.add_argument("--mock-decision-vector", help="JSON decision vector of the lateral mock run that sets the "
+                                                       "target RAAN (default: the centre of Table 8.13)")
     parser.add_argument("--failure-rule", choices=("strict", "thesis"),
                         help="which ascents are penalised: strict (default: not reaching the target altitude or a "
                              "Table 8.6 limit broken by > 2 %%) or thesis (eq 5.14)")
@@ -509,7 +525,7 @@ def _parse(argv):
 
 #: the settings a flag can give (RunConfig field = argparse dest)
 _FLAG_KEYS = ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
-              "target_raan_deg", "tables", "quiet", "failure_rule")
+              "target_raan_deg", "tables", "quiet", "failure_rule", "mock_decision_vector")
 
 
 def config_from_args(parser, args) -> tuple[RunConfig, bool]:

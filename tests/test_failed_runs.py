@@ -78,3 +78,20 @@ def test_the_digitize_report_says_which_extra_it_needs(monkeypatch):
     with pytest.raises(SystemExit) as exc:
         report._require_tabulate()
     assert "tabulate" in str(exc.value.code) and '".[digitize]"' in str(exc.value.code)
+
+
+@pytest.mark.slow
+def test_the_lateral_mock_run_on_the_tm_data_reaches_orbit_or_is_an_error():
+    """The t0 = 0 mock run (thesis 8.3.1) on the digitized tables: the Table 8.13 centre fails (known pitch
+    divergence, see test_acceptance), which is an error naming the way out; the example vector reaches orbit."""
+    from nasp_drake import optimize as O
+    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
+    example = Path(__file__).resolve().parents[1] / "examples" / "decision_t0_0_reaches_orbit.json"
+    try:
+        raan = O.target_raan_from_mock_run(AscentScenario(), DEFAULT_TABLE_DIR)
+    except O.OptimizeError as exc:
+        assert "--target-raan-deg" in str(exc) and "--mock-decision-vector" in str(exc)
+    else:
+        assert 0.0 <= raan < 2 * np.pi
+    raan = O.target_raan_from_mock_run(AscentScenario(), DEFAULT_TABLE_DIR, example)
+    assert 0.0 <= raan < 2 * np.pi

@@ -133,7 +133,8 @@ def test_a_failing_mock_run_is_an_error_that_says_how_to_give_the_raan(tables):
     # the real mock run on real tables ends on the alpha limit; here the same outcome on a short
     # scenario: 20 s cannot reach 120 km, so the mock run does not reach orbit
     scenario = AscentScenario(duration_s=20.0)
-    with pytest.raises(O.OptimizeError, match=r"does not reach orbit: it ends on time_limit.*--target-raan-deg"):
+    with pytest.raises(O.OptimizeError, match=r"does not reach orbit: it ends on time_limit.*--target-raan-deg.*"
+                                              r"--mock-decision-vector"):
         O.target_raan_from_mock_run(scenario, tables)
 
 
