@@ -274,6 +274,11 @@ def run_key(config: RunConfig, launch_time: float, seed: int) -> str:
                      tables_fingerprint(config.tables))
 
 
+def _fingerprints(table_dir) -> dict:
+    from .provenance import code_fingerprint, tables_fingerprint
+    return {"code": code_fingerprint(), "tables": tables_fingerprint(table_dir)}
+
+
 def _make_algorithm(config: RunConfig, seed: int):
     import pygmo as pg
     neighbours = max(2, min(20, config.population - 1))
@@ -420,6 +425,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                 "target_orbit": {**{k: float(v) for k, v in scenario.target._asdict().items()}, "raan_rad": target_raan,
                                  "raan_deg": math.degrees(target_raan), "raan_source": source},
                 "failure_rule": config.failure_rule, "run_key": run_key(config, launch_time, seed),
+                "code_fingerprint": _fingerprints(config.tables),
                 "versions": _versions(), "started_unix": time.time(), "finished_unix": None,
                 "decision_names": list(problem.names)}
         _atomic_write_text(run_json, json.dumps(meta, indent=2) + "\n")

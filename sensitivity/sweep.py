@@ -387,10 +387,11 @@ def main(argv=None):
         fig.tight_layout()
         fig.savefig(out / "monte_carlo.png", dpi=120)
         plt.close(fig)
-    from nasp_drake.optimize import _versions
+    from nasp_drake.optimize import _fingerprints, _versions
     (out / "run.json").write_text(json.dumps({"argv": sys.argv if argv is None else argv, "seed": args.seed,
                                               "decision": base["decision"], "launch_time_s": launch_time,
                                               "distributions": dists, "summary": summary, "versions": _versions(),
+                                              "failure_rule": args.failure_rule, "code_fingerprint": _fingerprints(tables),
                                               "started_unix": started, "finished_unix": time.time()}, indent=2,
                                              default=float) + "\n")
     if not args.quiet:
