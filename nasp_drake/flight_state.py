@@ -59,7 +59,7 @@ from .frames import (
     quaternion_from_matrix,
     wrap_two_pi,
 )
-from .orbit import circular_speed
+from .mission import MISSION
 
 FS_ALTITUDE = 0
 FS_RADIUS = 1
@@ -213,11 +213,12 @@ def ground_heading_for_inclination(inclination, latitude, inertial_speed, equato
 
 
 def _default_launch_heading():
-    # Table 5.12 heading comes from eqs 5.15-5.16 for the target orbit of Table 5.10
-    # (circular, 120 km, i = 45 deg) launched from the equator: about 42.49 deg.
+    # Table 5.12 heading comes from eqs 5.15-5.16 for the mission's target orbit (Table 5.10:
+    # circular, 120 km, i = 45 deg) launched from its site (the equator): about 42.49 deg.
+    target, site = MISSION.target, MISSION.launch_site
     return float(
         ground_heading_for_inclination(
-            math.radians(45.0), 0.0, circular_speed(R_EARTH_MEAN + 120.0e3), OMEGA_EARTH * R_EARTH_MEAN
+            target.inclination_rad, site.latitude_rad, target.speed_ms, OMEGA_EARTH * R_EARTH_MEAN
         )
     )
 
@@ -231,17 +232,17 @@ class InitialConditions:
     (eq 3.25; Table 5.13 lists omega_I = [0, 0, 4.18e-3 deg/s], Earth's rate).
     """
 
-    altitude: float = 0.0  # [m] above R_EARTH_MEAN; Table 5.12 distance R_E
-    longitude: float = math.radians(23.433)  # [rad] Table 5.12: 23.433 deg
-    latitude: float = 0.0  # [rad] geocentric, Table 5.12: 0 deg
-    ground_speed: float = 170.0  # [m/s] relative to the R-frame, Table 5.12
-    flight_path_angle: float = math.radians(5.0)  # [rad] of the ground velocity, Table 5.12: 5 deg
+    altitude: float = MISSION.launch_site.altitude_m  # [m] above R_EARTH_MEAN; Table 5.12 distance R_E
+    longitude: float = MISSION.launch_site.longitude_rad  # [rad] Table 5.12: 23.433 deg
+    latitude: float = MISSION.launch_site.latitude_rad  # [rad] geocentric, Table 5.12: 0 deg
+    ground_speed: float = MISSION.launch_site.ground_speed_ms  # [m/s] relative to the R-frame, Table 5.12
+    flight_path_angle: float = MISSION.launch_site.flight_path_angle_rad  # [rad] of the ground velocity, Table 5.12
     # Table 5.12 gives the heading as [0, 90] deg, set by eqs 5.15 (or 5.29) and 5.16;
     # the default is the eq 5.15-5.16 value for i = 45 deg from the equator, 42.49 deg.
     heading: float = _default_launch_heading()  # [rad] from local north, pi/2 = east
-    angle_of_attack: float = math.radians(5.0)  # [rad] Table 5.13: 5 deg
-    sideslip: float = 0.0  # [rad] Table 5.13: 0 deg
-    bank: float = 0.0  # [rad] Table 5.13: 0 deg
+    angle_of_attack: float = MISSION.launch_site.angle_of_attack_rad  # [rad] Table 5.13: 5 deg
+    sideslip: float = MISSION.launch_site.sideslip_rad  # [rad] Table 5.13: 0 deg
+    bank: float = MISSION.launch_site.bank_rad  # [rad] Table 5.13: 0 deg
     launch_time: float = 0.0  # [s] t0 (delayed launch > 0, Table 8.10); Earth angle at launch = epoch + omega_E t0
     # Earth rotation angle at t0 = 0: 0 per eq 3.22; frames.EARTH_ROTATION_ANGLE_J2000
     # (TUDAT's J2000 orientation) reproduces the thesis's RAAN values (Tables 5.10, 8.11: 306 deg).

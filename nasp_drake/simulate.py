@@ -1,18 +1,23 @@
-"""Simulate one scenario through the Drake Diagram and write its trajectory.
+"""Simulate one scenario and write its trajectory, summary and run record (a thin CLI over simulation.runner).
 
-    python -m nasp_drake.simulate --scenario nominal --out runs/nominal
+    python -m nasp_drake.simulate --scenario nominal --decision-vector examples/decision_t0_0_reaches_orbit.json --out runs/orbit
+    python -m nasp_drake.simulate --scenario nominal --out runs/nominal --duration 60 --path fast
     python -m nasp_drake.simulate --scenario lateral --launch-time 3600 --delta-i0 20 --steepness 3 --x-half 0.7 --out runs/lat
-    python -m nasp_drake.simulate --scenario nominal --decision-vector dv.json --out runs/mine
     python -m nasp_drake.simulate --scenario coast --out runs/coast
     python -m nasp_drake.simulate --scenario open-loop --out runs/glide --duration 60
 
-``nominal`` flies the centre of thesis Table 8.13 (longitudinal: bank zero, launch heading for
-45 deg); ``lateral`` adds the heading guidance with the inclination deviation of eqs 5.26-5.29.
+``nominal`` flies an ascent (default decision vector: the centre of thesis Table 8.13;
+longitudinal: bank zero, launch heading for the target inclination); ``lateral`` adds the heading
+guidance with the inclination deviation of eqs 5.26-5.29; ``coast`` and ``open-loop`` are plant
+checks (400 km circular coast; unpowered glide from the launch state). ``--path drake`` (default)
+runs the Drake Diagram, ``--path fast`` the compiled loop; both give the same ascent.
+``--mass-preset`` picks the take-off and empty mass (nasp_drake.mission.MASS_PRESETS).
+
 Writes ``DIR/trajectory.csv`` (columns: nasp_drake.simulation.trajectory, plus phase,
-gamma_ref_deg, heading_ref_deg, alpha_cmd_deg, bank_cmd_deg for the closed-loop scenarios),
+gamma_ref_deg, heading_ref_deg, alpha_cmd_deg, bank_cmd_deg for the ascents),
 ``DIR/summary.json`` (termination reason, final state, Kepler elements, maxima of the
-constrained quantities, circularisation, f1, f2, payload) and ``DIR/run.json`` (configuration,
-package versions).
+constrained quantities; for ascents f1, f2, payload and the elements after the circularisation)
+and ``DIR/run.json`` (scenario, decision vector, mass preset, mission, path, package versions).
 """
 
 from __future__ import annotations
@@ -25,160 +30,90 @@ import os
 import platform
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .environment.earth import MU_EARTH, R_EARTH_MEAN
-from .flight_state import InitialConditions, initial_state
-from .orbit import cartesian_to_kepler_array, kepler_to_cartesian_kernel
-from .simulation.diagram import build_open_loop_diagram
-from .simulation.rk4 import FixedStepRK4Simulator
-from .simulation.termination import termination_limits
-from .vehicle import model as M
-from .vehicle.tables import DEFAULT_TABLE_DIR
+from .mission import DEFAULT_MASS_PRESET, MASS_PRESETS, MISSION, mass_preset
+from .simulation.runner import PATHS, PLANT_CHECKS
 
-SCENARIOS = ("nominal", "lateral", "coast", "open-loop")
-CLOSED_LOOP = ("nominal", "lateral")
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """One simulation case (SI units, radians)."""
-
-    name: str  # one of SCENARIOS
-    duration_s: float  # [s] simulated time (a termination condition may end the run earlier)
-    dt_s: float = 0.1  # [s] RK4 step
-    launch_time_s: float = 0.0  # [s] t0: Earth rotation angle at launch = omega_E t0
-    coast_altitude_m: float = 400.0e3  # [m] circular coast orbit altitude (coast only)
-    coast_inclination_rad: float = math.radians(45.0)  # [rad] (coast only)
-    mass_kg: float = 136079.0  # [kg] initial mass: take-off mass of thesis ch. 4 (open-loop); coast uses 59968
-    log_every: int = 10  # log one row every N steps
-    decision: dict | None = None  # decision vector by name (nasp_drake.decision.Decision fields), closed loop only
-    seed: int = 0  # unused by the deterministic scenarios; recorded for reproducibility
+ASCENTS = ("nominal", "lateral")
+SCENARIOS = ASCENTS + PLANT_CHECKS
+STATE_NAMES = ("x_m", "y_m", "z_m", "vx_ms", "vy_ms", "vz_ms", "qw", "qx", "qy", "qz", "p_rads", "q_rads", "r_rads",
+               "mass_kg")
+KEPLER_NAMES = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_rad", "arg_pericentre_rad",
+                "true_anomaly_rad", "mean_anomaly_rad")
+DEFAULT_DURATION_S = {"coast": 1000.0, "open-loop": 120.0}  # ascents: Table 5.11's limit (mission)
 
 
-def initial_vector(scenario: Scenario) -> np.ndarray:
-    """14-element initial state of the scenario."""
-    if scenario.name == "coast":
-        r, v = kepler_to_cartesian_kernel(R_EARTH_MEAN + scenario.coast_altitude_m, 0.0, scenario.coast_inclination_rad,
-                                          0.0, 0.0, 0.0, MU_EARTH)
-        # body axes along the local velocity / orbit normal, at rest in inertial space
-        x_b = v / np.linalg.norm(v)
-        z_b = -r / np.linalg.norm(r)
-        z_b = z_b - x_b * (z_b @ x_b)
-        z_b /= np.linalg.norm(z_b)
-        y_b = np.cross(z_b, x_b)
-        from .frames import quaternion_from_matrix
-        q = quaternion_from_matrix(np.column_stack([x_b, y_b, z_b]))
-        return np.concatenate([r, v, q, np.zeros(3), [59968.0]])
-    heading = {}
-    if scenario.name in CLOSED_LOOP:
-        from .decision import Decision, launch_heading
-        heading = {"heading": launch_heading(Decision(**scenario.decision))}
-    conditions = InitialConditions(launch_time=scenario.launch_time_s, **heading)
-    s = initial_state(conditions)
-    return np.concatenate([s.position_I, s.velocity_I, s.quaternion_I_B, s.body_rate_B, [scenario.mass_kg]])
+def versions() -> dict:
+    """Versions of Python and of the packages a result depends on."""
+    from importlib.metadata import PackageNotFoundError, version
 
-
-def simulate(*, scenario: Scenario, table_dir=DEFAULT_TABLE_DIR, quiet=False):
-    """Build the Diagram for ``scenario``, run it with our RK4 and return the SimulationResult."""
-    from .vehicle.data import load_vehicle
-
-    if scenario.name not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario.name!r}; accepted: {', '.join(SCENARIOS)}")
-    vehicle = load_vehicle(table_dir)
-    theta0 = InitialConditions(launch_time=scenario.launch_time_s).earth_rotation_angle()
-    params = vehicle.params(theta0)
-    actuators = np.zeros(M.U_SIZE)  # engine off, surfaces neutral (thesis Table 8.4)
-    if scenario.name in CLOSED_LOOP:
-        from .decision import Decision
-        from .simulation.diagram import build_ascent_diagram
-
-        diagram = build_ascent_diagram(vehicle, params, Decision(**scenario.decision).gnc())
-        limits = termination_limits(duration_max_s=scenario.duration_s)
-    else:
-        diagram = build_open_loop_diagram(vehicle, params, actuators)
-        if scenario.name == "coast":
-            limits = termination_limits(altitude_max_m=np.inf, mass_min_kg=0.0, duration_max_s=np.inf,
-                                        alpha_min_rad=-np.inf, alpha_max_rad=np.inf)
-        else:
-            limits = termination_limits(duration_max_s=np.inf)
-    context = diagram.create_context(initial_vector(scenario), actuators)
-    monitor, maxima = diagram.new_maxima_monitor()
-    sim = FixedStepRK4Simulator(diagram.diagram, context, dt=scenario.dt_s, limits=limits, probe=diagram.probe,
-                                logger=diagram.log_row, log_every=scenario.log_every, monitor=monitor)
-    progress = None
-    if not quiet:
-        from tqdm import tqdm
-        bar = tqdm(total=int(round(scenario.duration_s / scenario.dt_s)), unit="step", desc=scenario.name)
-        progress = lambda done, total: bar.update(1)
-    result = sim.run(scenario.duration_s, progress=progress)
-    if not quiet:
-        bar.close()
-    result.maxima = {"dynamic_pressure_pa": float(maxima[0]), "heat_flux_wm2": float(maxima[1]),
-                     "axial_acceleration_g0": float(maxima[2])}
-    return result
-
-
-def objectives_of(scenario: Scenario, result) -> dict:
-    """Circularisation and objectives (eqs 5.14-5.35, 8.2) of a closed-loop run."""
-    from .gnc.objectives import ascent_objectives
-    from .simulation.termination import REASONS
-
-    code = {v: k for k, v in REASONS.items()}.get(result.reason, 0)
-    lateral = bool(scenario.decision and scenario.decision.get("lateral"))
-    obj = ascent_objectives(result.state[0:3], result.state[3:6], result.state[13], code, lateral=lateral)
-    out = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v) for k, v in obj._asdict().items()
-           if k not in ("elements", "circularisation")}
-    out["elements_after_circularisation"] = {k: float(v) for k, v in obj.elements._asdict().items()}
-    if obj.circularisation is not None:
-        c = obj.circularisation._asdict()
-        out["circularisation"] = {k: (float(v) if not hasattr(v, "_asdict") else None) for k, v in c.items()
-                                  if k != "elements"}
-    return out
-
-
-def _versions():
     out = {"python": platform.python_version()}
-    for name in ("drake", "numpy", "scipy", "numba", "pandas", "pygmo"):
+    for name in ("nasp_drake", "drake", "numpy", "scipy", "numba", "pandas", "pygmo"):
         try:
-            from importlib.metadata import version
             out[name] = version(name)
-        except Exception:  # noqa: BLE001 - a missing optional package is recorded, not fatal
+        except PackageNotFoundError:
             out[name] = None
     return out
 
 
-def write_outputs(out_dir: Path, scenario: Scenario, result, started: float):
-    out_dir.mkdir(parents=True, exist_ok=True)
+def _atomic_write(path: Path, text: str):
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
-    def atomic_write(path: Path, text: str):
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
 
+def prepare_out_dir(out: Path) -> Path:
+    """Create ``out`` (and parents); a ValueError naming the problem if it is a file or not writable."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder; give a folder path")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {out} is not writable; give a folder you can write to")
+    return out
+
+
+def _final(state, mu=None) -> dict:
+    from .orbit import cartesian_to_kepler_array
+
+    state = np.asarray(state, dtype=float)
+    kep = cartesian_to_kepler_array(np.ascontiguousarray(state[0:3]), np.ascontiguousarray(state[3:6]))
+    return {"final_state": dict(zip(STATE_NAMES, map(float, state))),
+            "kepler": dict(zip(KEPLER_NAMES, map(float, kep)))}
+
+
+def ascent_summary(result) -> dict:
+    """summary.json of an ascent (an AscentResult of either path)."""
+    out = {"termination_reason": result.termination_reason, "time_s": float(result.time_s)}
+    out.update(_final(result.final_state))
+    out["maxima"] = {"dynamic_pressure_pa": result.max_dynamic_pressure_pa, "heat_flux_wm2": result.max_heat_flux_wm2,
+                     "axial_acceleration_g0": result.max_axial_acceleration_g0}
+    out["objectives"] = {"f1": float(result.f1), "f2": float(result.f2), "payload_kg": float(result.payload_kg),
+                         "failed": bool(result.failed),
+                         "elements_after_circularisation": {k: float(v) for k, v in
+                                                            result.kepler_after_circularisation.items()}}
+    return out
+
+
+def plant_check_summary(result) -> dict:
+    out = {"termination_reason": result.reason, "time_s": float(result.time_s), "steps": int(result.steps)}
+    out.update(_final(result.state))
+    out["maxima"] = result.maxima
+    return out
+
+
+def write_outputs(out_dir: Path, trajectory, summary: dict, run: dict):
+    """trajectory.csv, summary.json, run.json, each written atomically."""
     tmp = out_dir / "trajectory.csv.tmp"
-    result.log.to_csv(tmp, index=False)
+    trajectory.to_csv(tmp, index=False)
     os.replace(tmp, out_dir / "trajectory.csv")
-    kep = cartesian_to_kepler_array(result.state[0:3], result.state[3:6])
-    summary = {
-        "termination_reason": result.reason,
-        "time_s": result.time_s,
-        "steps": result.steps,
-        "final_state": dict(zip(["x_m", "y_m", "z_m", "vx_ms", "vy_ms", "vz_ms", "qw", "qx", "qy", "qz",
-                                  "p_rads", "q_rads", "r_rads", "mass_kg"], map(float, result.state))),
-        "kepler": dict(zip(["semi_major_axis_m", "eccentricity", "inclination_rad", "raan_rad",
-                            "arg_pericentre_rad", "true_anomaly_rad", "mean_anomaly_rad"], map(float, kep))),
-    }
-    summary["maxima"] = getattr(result, "maxima", None)
-    if scenario.name in CLOSED_LOOP:
-        summary["objectives"] = objectives_of(scenario, result)
-    atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
-    run = {"scenario": dataclasses.asdict(scenario), "versions": _versions(), "argv": sys.argv,
-           "started_unix": started, "wall_time_s": time.time() - started}
-    atomic_write(out_dir / "run.json", json.dumps(run, indent=2) + "\n")
+    _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    _atomic_write(out_dir / "run.json", json.dumps(run, indent=2, default=float) + "\n")
 
 
 def _positive(kind):
@@ -193,46 +128,144 @@ def _positive(kind):
     return parse
 
 
-def main(argv=None):
+def _finite(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _launch_time(text):
+    value = _finite(text)
+    if abs(value) > 86400.0:
+        raise argparse.ArgumentTypeError(f"expected a launch time within one day, [-86400, 86400] s, got {text!r}")
+    return value
+
+
+def build_parser():
+    from .vehicle.tables import TABLES_ENV
+
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.simulate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", required=True, choices=SCENARIOS, help="which case to run")
-    parser.add_argument("--out", required=True, type=Path, help="output directory (created)")
+    parser.add_argument("--out", required=True, type=Path, help="output folder (created)")
+    parser.add_argument("--path", choices=PATHS, default="drake",
+                        help="simulation path: the Drake Diagram (default) or the compiled fast loop (ascents)")
     parser.add_argument("--duration", type=_positive(float), default=None,
-                        help="simulated seconds (default: 4000 closed loop (Table 5.11), 1000 coast, 120 open-loop)")
+                        help=f"simulated seconds (default: {MISSION.limits.duration_max_s:g} for the ascents "
+                             "(Table 5.11), 1000 coast, 120 open-loop); a run may end earlier on a termination condition")
+    parser.add_argument("--mass-preset", choices=tuple(MASS_PRESETS), default=DEFAULT_MASS_PRESET,
+                        help="take-off and empty mass: " + "; ".join(
+                            f"{p.name} = {p.take_off_mass_kg:,.0f} / {p.empty_mass_kg:,.0f} kg ({p.source})"
+                            for p in MASS_PRESETS.values()) + f" (default {DEFAULT_MASS_PRESET})")
     parser.add_argument("--decision-vector", type=Path, default=None,
-                        help="JSON file with the decision vector by name (closed loop; default: centre of Table 8.13)")
-    parser.add_argument("--delta-i0", type=float, default=None, help="lateral: initial inclination deviation [deg]")
-    parser.add_argument("--steepness", type=float, default=None, help="lateral: steepness b of eq 5.26 [-]")
-    parser.add_argument("--x-half", type=float, default=None, help="lateral: x_1/2 of eq 5.28, in (0, 1)")
+                        help="JSON file with the decision vector by name (ascents; default: centre of Table 8.13)")
+    parser.add_argument("--delta-i0", type=_finite, default=None, help="lateral: initial inclination deviation [deg]")
+    parser.add_argument("--steepness", type=_finite, default=None, help="lateral: steepness b of eq 5.26 [-]")
+    parser.add_argument("--x-half", type=_finite, default=None, help="lateral: x_1/2 of eq 5.28, in (0, 1)")
     parser.add_argument("--dt", type=_positive(float), default=0.1, help="RK4 step [s] (default 0.1)")
-    parser.add_argument("--launch-time", type=float, default=0.0, help="launch time t0 [s] (Earth orientation)")
+    parser.add_argument("--launch-time", type=_launch_time, default=0.0, help="launch time t0 [s] (Earth orientation)")
     parser.add_argument("--log-every", type=_positive(int), default=10, help="log one row every N steps")
-    parser.add_argument("--tables", type=Path, default=DEFAULT_TABLE_DIR, help="directory of the vehicle tables")
+    parser.add_argument("--tables", type=Path, default=None,
+                        help=f"folder of the vehicle tables (default: ${TABLES_ENV}, else the repository's tables/, "
+                             "else the copy installed with the package)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    args = parser.parse_args(argv)
-    duration = args.duration or {"coast": 1000.0, "open-loop": 120.0}.get(args.scenario, 4000.0)
-    started = time.time()
+    return parser
+
+
+def read_decision_file(path: Path):
+    """The Decision in JSON file ``path``; a ValueError naming the problem if it is not an object of numbers."""
+    from .decision import Decision
+
     try:
-        decision = None
-        if args.scenario in CLOSED_LOOP:
-            from .decision import Decision, nominal_decision
-            base = Decision.from_json(args.decision_vector) if args.decision_vector else nominal_decision()
-            lateral = {"lateral": args.scenario == "lateral"}
-            for key, value in (("delta_i0_deg", args.delta_i0), ("steepness", args.steepness), ("x_half", args.x_half)):
-                if value is not None:
-                    lateral[key] = value
-            decision = dataclasses.asdict(dataclasses.replace(base, **lateral))
-        elif args.decision_vector or args.delta_i0 is not None or args.steepness is not None or args.x_half is not None:
+        data = json.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"cannot read decision vector file {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: a decision vector file holds one JSON object of parameter: number pairs "
+                         f"(see examples/), got {type(data).__name__}")
+    for name, value in data.items():
+        wanted = bool if name == "lateral" else (int, float)
+        if not isinstance(value, wanted) or (name != "lateral" and isinstance(value, bool)):
+            kind = "true or false" if name == "lateral" else "a number"
+            raise ValueError(f"{path}: decision parameter {name} must be {kind}, got {json.dumps(value)}")
+    return Decision.from_json(path)
+
+
+def _decision(args):
+    from .decision import nominal_decision
+
+    base = read_decision_file(args.decision_vector) if args.decision_vector else nominal_decision()
+    lateral = {"lateral": args.scenario == "lateral"}
+    for key, value in (("delta_i0_deg", args.delta_i0), ("steepness", args.steepness), ("x_half", args.x_half)):
+        if value is not None:
+            lateral[key] = value
+    return dataclasses.replace(base, **lateral)
+
+
+def run(args, argv) -> tuple:
+    """Run what ``args`` asks; returns (trajectory DataFrame, summary, run record)."""
+    from .simulation import runner
+
+    started = time.time()
+    masses = mass_preset(args.mass_preset)
+    duration = args.duration or DEFAULT_DURATION_S.get(args.scenario, MISSION.limits.duration_max_s)
+    n_steps = int(round(duration / args.dt))
+    if args.scenario in ASCENTS:
+        decision = _decision(args)
+        scenario = runner.scenario_with_masses(args.mass_preset, launch_time_s=args.launch_time, duration_s=duration,
+                                               dt_s=args.dt)
+    else:
+        if args.decision_vector or args.delta_i0 is not None or args.steepness is not None or args.x_half is not None:
             raise ValueError("--decision-vector, --delta-i0, --steepness and --x-half apply to the nominal and "
                              "lateral scenarios only")
-        scenario = Scenario(name=args.scenario, duration_s=duration, dt_s=args.dt, launch_time_s=args.launch_time,
-                            log_every=args.log_every, decision=decision)
-        result = simulate(scenario=scenario, table_dir=args.tables, quiet=args.quiet)
-    except (ValueError, KeyError) as exc:
+        if args.path != "drake":
+            raise ValueError(f"the {args.scenario} plant check runs on the Drake path only; drop --path fast")
+        decision = None
+        scenario = runner.PlantCheck(args.scenario, duration_s=duration, dt_s=args.dt, launch_time_s=args.launch_time,
+                                     take_off_mass_kg=masses.take_off_mass_kg, empty_mass_kg=masses.empty_mass_kg)
+    vehicle = runner.load_tables(args.tables)
+    bar, progress = None, None
+    if not args.quiet and args.path == "drake":
+        from tqdm import tqdm
+        bar = tqdm(total=n_steps, unit="step", desc=args.scenario)
+        progress = lambda done, total: bar.update(1)  # noqa: E731
+    try:
+        if decision is not None:
+            result = runner.simulate(scenario, decision, path=args.path, vehicle=vehicle, trajectory=True,
+                                     log_every=args.log_every, progress=progress)
+            trajectory, summary = result.trajectory, ascent_summary(result)
+        else:
+            result = runner.simulate_plant_check(scenario, vehicle=vehicle, log_every=args.log_every,
+                                                 progress=progress)
+            trajectory, summary = result.log, plant_check_summary(result)
+    finally:
+        if bar is not None:
+            bar.close()
+    from .vehicle.tables import default_table_dir
+    record = {"scenario_name": args.scenario, "path": args.path, "scenario": runner.scenario_record(scenario),
+              "decision": decision.to_dict() if decision is not None else None,
+              "mass_preset": dataclasses.asdict(masses), "mission": MISSION.to_dict(),
+              "tables": str(args.tables or default_table_dir()), "versions": versions(), "argv": list(argv),
+              "started_unix": started, "wall_time_s": time.time() - started}
+    return trajectory, summary, record
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        out = prepare_out_dir(args.out)
+        trajectory, summary, record = run(args, argv)
+        write_outputs(out, trajectory, summary, record)
+    except (ValueError, TypeError, KeyError) as exc:  # TableError is a ValueError
         parser.exit(2, f"error: {exc}\n")
-    write_outputs(args.out, scenario, result, started)
     if not args.quiet:
-        print(f"{result.reason} at t = {result.time_s:.1f} s; wrote {args.out}/trajectory.csv, summary.json, run.json")
+        print(f"{summary['termination_reason']} at t = {summary['time_s']:.1f} s; "
+              f"wrote {out}/trajectory.csv, summary.json, run.json")
     return 0
 
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import mission
+
 DEG = math.pi / 180.0
 
 PHASE_ASCENT, PHASE_PULL_UP, PHASE_COAST = 0, 1, 2
@@ -56,8 +58,8 @@ class GncSettings:
     k_rate_phase_2: tuple = (0.5, 0.5, 0.5)  # [1/s] the same from the pull-up on, eq 6.50b
     k_acceleration: tuple = (3.0, 3.0, 3.0)  # [1/s] roll, pitch, yaw acceleration gains, eq 6.51
     nu_v_cap: float = 9.2  # [m/s^2] speed virtual-control cap for the 1 g0 axial limit, section 6.2.1
-    dynamic_pressure_limit: float = 95.0e3  # [Pa] Table 8.6
-    heat_flux_limit: float = 8.0e6  # [W/m^2] 8000 kW/m^2, Table 8.6
+    dynamic_pressure_limit: float = mission.MISSION.limits.dynamic_pressure_max_pa  # [Pa] Table 8.6
+    heat_flux_limit: float = mission.MISSION.limits.heat_flux_max_wm2  # [W/m^2] 8000 kW/m^2, Table 8.6
     alpha_min: float = -1.0 * DEG  # [rad] commanded alpha range = tabulated range, Table 4.4
     alpha_max: float = 12.0 * DEG  # [rad]
     elevon_limit: float = 20.0 * DEG  # [rad] Table 4.4
@@ -66,9 +68,9 @@ class GncSettings:
     tvc_limit: float = 25.0 * DEG  # [rad] section 4.2.2 (Mooij 1998)
     max_step: float = 4.0 * DEG  # [rad per 0.1 s update] 40 deg/s deflection rate limit, section 6.3.1
     nu_gamma_weight: float = 0.01  # [-] weight of nu_gamma in the bank law, eq 6.48
-    canard_mach: float = 0.9  # [-] canard trim below, TVC above (section 6.2.3)
-    target_inclination: float = 45.0 * DEG  # [rad] Table 5.10
-    target_speed: float = 7836.3  # [m/s] circular speed at 120 km (Table 5.10), V_circ of eq 5.25
+    canard_mach: float = mission.CANARD_CUTOFF_MACH  # [-] canard trim below, TVC above (section 6.2.3)
+    target_inclination: float = mission.TARGET_INCLINATION_RAD  # [rad] Table 5.10
+    target_speed: float = mission.TARGET_SPEED_MS  # [m/s] circular speed at 120 km (Table 5.10), V_circ of eq 5.25
     gamma_node_altitudes: tuple = (0.0, 10.0e3, 20.0e3, 30.0e3, 40.0e3)  # [m] first five gamma nodes, Table 5.1
     alpha_mid_altitude: float = 60.0e3  # [m] middle alpha node (section 5.3.1)
 

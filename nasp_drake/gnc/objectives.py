@@ -50,20 +50,21 @@ from numba import njit
 from ..environment.earth import G0, MU_EARTH, R_EARTH_MEAN
 from ..orbit import KEP_SIZE, KeplerElements, cartesian_to_kepler_kernel
 from ..simulation import termination as T
+from .. import mission
 
 #: Take-off mass m_MTOW [kg] (section 4.2; Table 8.4 gives 133,800 kg).
-TAKE_OFF_MASS = 136079.0
+TAKE_OFF_MASS = mission.TAKE_OFF_MASS_KG
 #: Empty mass m_OEW [kg] (section 4.2; Tables 5.3, 5.11 give 58,968 kg).
-EMPTY_MASS = 59968.0
+EMPTY_MASS = mission.EMPTY_MASS_KG
 #: Specific impulse of the circularisation rocket [s] (section 5.3.2, after Mooij 1998).
 CIRCULARISATION_SPECIFIC_IMPULSE = 465.0
 #: Objective value of a failed run (eq 5.14).
 PENALTY_OBJECTIVE = 1.0
 #: Target orbit of Tables 5.10 / 8.11.
-TARGET_ALTITUDE = 120.0e3  # [m]
-TARGET_SPEED = math.sqrt(MU_EARTH / (R_EARTH_MEAN + TARGET_ALTITUDE))  # [m/s] eq 5.21: 7836.3 m/s
-TARGET_INCLINATION = math.radians(45.0)  # [rad]
-TARGET_RAAN = math.radians(306.0)  # [rad]
+TARGET_ALTITUDE = mission.TARGET_ALTITUDE_M  # [m]
+TARGET_SPEED = mission.TARGET_SPEED_MS  # [m/s] eq 5.21: 7836.3 m/s
+TARGET_INCLINATION = mission.TARGET_INCLINATION_RAD  # [rad]
+TARGET_RAAN = mission.TARGET_RAAN_RAD  # [rad]
 #: Initial state used to normalise f_h and f_V (Table 5.12: 0 km, 170 m/s).
 INITIAL_ALTITUDE = 0.0  # [m]
 INITIAL_SPEED = 170.0  # [m/s]

@@ -85,8 +85,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..environment.earth import MU_EARTH, OMEGA_EARTH, R_EARTH_MEAN
+from ..environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from ..flight_state import ground_heading_for_inclination
+from ..mission import TARGET_INCLINATION_RAD, TARGET_SPEED_MS
 
 #: Eq 7.12 replaces the weighted derivative at flight-path-angle nodes below this value [rad].
 GAMMA_UNWEIGHTED_BELOW = math.radians(5.0)
@@ -95,7 +96,7 @@ GAMMA_FIXED_NODE_ALTITUDES = (0.0, 10.0e3, 20.0e3, 30.0e3, 40.0e3)
 #: Altitude of the middle angle-of-attack node [m] (Table 5.1 node 7 / Fig. 5.13: 60 km).
 ALPHA_MIDDLE_NODE_ALTITUDE = 60.0e3
 #: Target orbit of Table 5.10: 120 km circular; its circular speed enters eq 5.25 [m/s].
-TARGET_CIRCULAR_SPEED = math.sqrt(MU_EARTH / (R_EARTH_MEAN + 120.0e3))  # = orbit.circular_speed, eq 5.21
+TARGET_CIRCULAR_SPEED = TARGET_SPEED_MS  # = orbit.circular_speed at the mission's radius, eq 5.21
 #: Speed of the Earth's surface at the equator, V_E of eq 5.25 [m/s].
 EQUATORIAL_SURFACE_SPEED = OMEGA_EARTH * R_EARTH_MEAN
 
@@ -416,7 +417,7 @@ def reference_trajectory(
 class HeadingLaw(NamedTuple):
     """Parameters of the heading law of eqs 5.24-5.29 (SI units, radians)."""
 
-    target_inclination: float = math.radians(45.0)  # [rad] Table 5.10
+    target_inclination: float = TARGET_INCLINATION_RAD  # [rad] Table 5.10
     pull_up_altitude: float = 50.0e3  # [m] where Delta_i reaches 0 (decision variable, [40, 60] km)
     initial_deviation: float = 0.0  # [rad] Delta_i0, Table 5.9: [-45, 45] deg
     steepness: float = 2.0  # [-] b, Table 5.9: [2, 5] (Table 8.14's negative values accepted)

@@ -20,7 +20,7 @@ from ..flight_state import InitialConditions, initial_state
 from ..gnc import config as C
 from ..gnc.chain import gnc_table_ids
 from ..gnc.objectives import TargetOrbit, ascent_objectives
-from ..orbit import cartesian_to_kepler_array
+from ..mission import MISSION
 from ..vehicle import model as M
 from .fast import simulate_closed_loop
 from .termination import REASONS, termination_limits
@@ -32,9 +32,9 @@ class AscentScenario:
 
     launch_time_s: float = 0.0  # [s] t0 (thesis Table 8.10), sets the Earth's orientation at take-off
     target: TargetOrbit = TargetOrbit()  # target orbit of Table 8.11 (RAAN 306 deg)
-    take_off_mass_kg: float = 136079.0  # [kg] thesis ch. 4 (Table 8.4 says 133,800: configuration)
-    empty_mass_kg: float = 59968.0  # [kg] thesis ch. 4 (Table 5.11 says 58,968: configuration)
-    duration_s: float = 4000.0  # [s] time limit of Table 5.11
+    take_off_mass_kg: float = MISSION.masses.take_off_mass_kg  # [kg] default preset (mission.MASS_PRESETS)
+    empty_mass_kg: float = MISSION.masses.empty_mass_kg  # [kg] default preset (mission.MASS_PRESETS)
+    duration_s: float = MISSION.limits.duration_max_s  # [s] time limit of Table 5.11
     dt_s: float = 0.1  # [s] RK4 step = G&C period (section 7.2.3)
     settings: C.GncSettings = C.GncSettings()  # gains and limits of chapter 6
     # initial-state offsets (sensitivity studies); zero reproduces Tables 5.12-5.13
@@ -47,6 +47,15 @@ class AscentScenario:
     bank_offset_rad: float = 0.0  # [rad]
     mass_scale: float = 1.0  # [-] multiplies the take-off mass (the objectives keep the nominal one)
     actuator_bias: tuple = (0.0,) * 9  # added to the held commands before the plant (model.U_* order)
+
+    def __post_init__(self):
+        # the objective (target.inclination) and the heading guidance (settings.target_inclination) aim at one orbit
+        if self.target.inclination != self.settings.target_inclination:
+            raise ValueError(f"target.inclination ({self.target.inclination} rad) and settings.target_inclination "
+                             f"({self.settings.target_inclination} rad) must be the same orbit; replace both")
+        if not 0.0 < self.empty_mass_kg < self.take_off_mass_kg:
+            raise ValueError(f"masses must satisfy 0 < empty ({self.empty_mass_kg} kg) < take-off "
+                             f"({self.take_off_mass_kg} kg)")
 
     def initial_conditions(self, decision: Decision) -> InitialConditions:
         base = InitialConditions()
@@ -88,9 +97,6 @@ class AscentResult:
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("trajectory", "final_state")}
         out["final_state"] = [float(v) for v in self.final_state]
         return out
-
-
-_CODE = {v: k for k, v in REASONS.items()}
 
 
 def _result(decision, scenario, code, steps, x, maxima, trajectory=None) -> AscentResult:

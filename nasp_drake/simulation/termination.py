@@ -5,6 +5,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..mission import MISSION
 from ..vehicle import model as M
 
 RUNNING = 0
@@ -31,10 +32,14 @@ REASONS = {
 (T_ALTITUDE_MIN, T_ALTITUDE_MAX, T_MASS_MIN, T_TIME_MAX, T_ALPHA_MIN, T_ALPHA_MAX, T_SIZE) = range(7)
 
 
-def termination_limits(altitude_min_m=0.0, altitude_max_m=120.0e3, mass_min_kg=59968.0, duration_max_s=4000.0,
-                       alpha_min_rad=math.radians(-2.0), alpha_max_rad=math.radians(13.0)) -> np.ndarray:
-    """Limits of thesis Table 5.11 (defaults); pass +-inf to disable one. The empty mass is configuration:
-    the thesis gives 59,968 kg (ch. 4) and 58,968 kg (Table 5.11); 59,968 kg is the default."""
+_TABLE_5_11 = MISSION.limits
+
+
+def termination_limits(altitude_min_m=_TABLE_5_11.altitude_min_m, altitude_max_m=_TABLE_5_11.altitude_max_m,
+                       mass_min_kg=MISSION.masses.empty_mass_kg, duration_max_s=_TABLE_5_11.duration_max_s,
+                       alpha_min_rad=_TABLE_5_11.alpha_min_rad, alpha_max_rad=_TABLE_5_11.alpha_max_rad) -> np.ndarray:
+    """Limits of thesis Table 5.11 (defaults: nasp_drake.mission); pass +-inf to disable one. The empty
+    mass is the mission's default mass preset (nasp_drake.mission.MASS_PRESETS)."""
     limits = np.empty(T_SIZE)
     limits[T_ALTITUDE_MIN] = altitude_min_m
     limits[T_ALTITUDE_MAX] = altitude_max_m

@@ -25,6 +25,7 @@ side force is kept here (it is the same lever arm).
 import numpy as np
 from numba import njit
 
+from ..mission import CANARD_CUTOFF_MACH
 from .tables import bank_lookup, table_ids
 
 # indices into the table-id vector ``tid`` (see aero_table_ids)
@@ -43,7 +44,7 @@ AERO_TABLES = (
 )
 
 #: Mach number above which the canard contribution is removed (thesis 4.2.1)
-CANARD_MACH_LIMIT = 0.9
+CANARD_MACH_LIMIT = CANARD_CUTOFF_MACH
 
 # coefficient vector layout
 C_D, C_Y, C_L, C_ROLL, C_PITCH, C_YAW = range(6)

@@ -35,8 +35,33 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-#: where the CSVs live: $NASP_DRAKE_TABLES, else the repository's tables/ folder
-DEFAULT_TABLE_DIR = Path(os.environ.get("NASP_DRAKE_TABLES", Path(__file__).resolve().parents[2] / "tables"))
+#: the one setting that points nasp_drake at another folder of vehicle tables
+TABLES_ENV = "NASP_DRAKE_TABLES"
+#: the tables shipped inside an installed package (pyproject maps the repository's tables/ here)
+PACKAGED_TABLE_DIR = Path(__file__).resolve().parents[1] / "vehicle_data"
+#: the repository's tables/ folder (a source checkout or an editable install)
+SOURCE_TABLE_DIR = Path(__file__).resolve().parents[2] / "tables"
+
+
+def default_table_dir() -> Path:
+    """Where the CSVs live: ``$NASP_DRAKE_TABLES`` if set, else the repository's ``tables/`` (source
+    checkout, editable install), else the copy shipped in the package (``pip install .``)."""
+    if os.environ.get(TABLES_ENV):
+        return Path(os.environ[TABLES_ENV])
+    if (SOURCE_TABLE_DIR / "CD_basic.csv").is_file() or not PACKAGED_TABLE_DIR.is_dir():
+        return SOURCE_TABLE_DIR
+    return PACKAGED_TABLE_DIR
+
+
+DEFAULT_TABLE_DIR = default_table_dir()
+
+
+def require_table_dir(table_dir) -> Path:
+    """``table_dir`` as a Path; a TableError naming it and the setting if it is not a folder."""
+    path = Path(table_dir)
+    if not path.is_dir():
+        raise TableError(f"vehicle table folder {path} does not exist (give --tables DIR or set {TABLES_ENV})")
+    return path
 
 # extrapolation modes of an axis
 CLAMP = 0  #: constant beyond the end nodes
