@@ -155,7 +155,8 @@ def build_parser():
                         help="simulation path: the Drake Diagram (default) or the compiled fast loop (ascents)")
     parser.add_argument("--duration", type=_positive(float), default=None,
                         help=f"simulated seconds (default: {MISSION.limits.duration_max_s:g} for the ascents "
-                             "(Table 5.11), 1000 coast, 120 open-loop); a run may end earlier on a termination condition")
+                             "(Table 5.11), 1000 coast, 120 open-loop); for the ascents it is the time limit of "
+                             "Table 5.11 (reaching it ends the run with time_limit)")
     parser.add_argument("--mass-preset", choices=tuple(MASS_PRESETS), default=DEFAULT_MASS_PRESET,
                         help="take-off and empty mass: " + "; ".join(
                             f"{p.name} = {p.take_off_mass_kg:,.0f} / {p.empty_mass_kg:,.0f} kg ({p.source})"

@@ -63,20 +63,87 @@ def _simulate_drake(scenario, decision, vehicle, trajectory, log_every, progress
     import pandas as pd
 
     from .diagram import build_ascent_diagram
-    from .rk4 import FixedStepRK4Simulator
 
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
     diagram = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings),
                                    actuator_bias=np.asarray(scenario.actuator_bias, dtype=float))
     context = diagram.create_context(scenario.initial_vector(decision), np.zeros(len(scenario.actuator_bias)))
     monitor, maxima = diagram.new_maxima_monitor()
-    sim = FixedStepRK4Simulator(diagram.diagram, context, dt=scenario.dt_s, limits=scenario.limits(),
-                                probe=diagram.probe, logger=diagram.log_row if trajectory else None,
-                                log_every=log_every, monitor=monitor)
+    log = _UpdateInstantLog(diagram) if trajectory else None
+    sim = _RK4WithUpdateHook(diagram.diagram, context, dt=scenario.dt_s, limits=scenario.limits(),
+                             probe=diagram.probe, logger=log, log_every=log_every, monitor=monitor, on_update=log)
     run = sim.run(scenario.duration_s, progress=progress)
     code = _CODES.get(run.reason, RUNNING)  # "duration_reached" is no termination condition: RUNNING
     df = pd.DataFrame(run.log) if trajectory else None
     return _result(decision, scenario, code, run.steps, run.state, maxima, df)
+
+
+def _rk4_class():
+    from .rk4 import FixedStepRK4Simulator
+
+    class RK4WithUpdateHook(FixedStepRK4Simulator):
+        """Our RK4 simulator, calling ``on_update(context, before)`` around each discrete update."""
+
+        def __init__(self, *args, on_update=None, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.on_update = on_update
+
+        def apply_discrete_updates(self):
+            if self.on_update is not None:
+                self.on_update(self.context, before=True)
+            super().apply_discrete_updates()
+            if self.on_update is not None:
+                self.on_update(self.context, before=False)
+
+    return RK4WithUpdateHook
+
+
+def _RK4WithUpdateHook(*args, **kwargs):
+    return _rk4_class()(*args, **kwargs)
+
+
+class _UpdateInstantLog:
+    """Trajectory rows of the Drake path in the fast path's convention (simulation.fast.simulate_closed_loop).
+
+    A row at time t holds the state at t, the actuators held over the step that ended at t and the
+    commands computed at that step's update instant; the first row (t = 0) holds the actuators and
+    commands of the first update. (The Diagram's own ``log_row`` reads the G&C outputs at the row's
+    state, i.e. the commands the *next* update would compute.)
+    """
+
+    COMMAND_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg")
+
+    def __init__(self, diagram):
+        self.diagram = diagram
+        self.commands = None
+        self.first_row = None
+        self.updates = 0
+
+    def _commands(self, context) -> dict:
+        from ..gnc import config as C
+
+        last = self.diagram.stages[-1]
+        cmd = last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context))
+        return {"phase": C.PHASE_NAMES[int(cmd[C.C_PHASE])], "gamma_ref_deg": math.degrees(cmd[C.C_GAMMA_REF]),
+                "heading_ref_deg": math.degrees(cmd[C.C_HEADING_REF]),
+                "alpha_cmd_deg": math.degrees(cmd[C.C_ALPHA_CMD]), "bank_cmd_deg": math.degrees(cmd[C.C_BANK_CMD])}
+
+    def __call__(self, context, before=None):
+        if before is None:  # a log row
+            row = self.diagram.log_row(context)
+            if self.updates == 0:
+                self.first_row = row  # completed after the first update
+            else:
+                row.update(self.commands)
+            return row
+        if before:
+            self.commands = self._commands(context)
+        else:
+            if self.updates == 0 and self.first_row is not None:
+                self.first_row.update(self.diagram.log_row(context))
+                self.first_row.update(self.commands)
+            self.updates += 1
+        return None
 
 
 def load_tables(table_dir=None):
