@@ -1,4 +1,4 @@
-"""Export the ascent Diagram for design reviews.
+"""Export the ascent Diagram for design reviews (the builders are in nasp_drake.simulation.diagram).
 
     python -m nasp_drake.diagram --out diagrams/
 
@@ -17,23 +17,26 @@ from pathlib import Path
 
 import numpy as np
 
-from .vehicle.tables import DEFAULT_TABLE_DIR
 
+def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
+    """Write the .dot (and .svg where possible) files; returns the paths written.
 
-def export(out_dir: Path, table_dir=DEFAULT_TABLE_DIR, max_depth=1) -> list[Path]:
-    """Write the .dot (and .svg where possible) files; returns the paths written."""
+    ``table_dir``: the vehicle tables (default: nasp_drake.vehicle.tables.default_table_dir()).
+    """
     from .decision import nominal_decision
     from .simulation.diagram import build_ascent_diagram, build_open_loop_diagram
+    from .simulation.runner import load_tables
     from .vehicle import model as M
-    from .vehicle.data import load_vehicle
 
-    vehicle = load_vehicle(table_dir)
+    from .outputs import prepare_out_dir
+
+    prepare_out_dir(out_dir)
+    vehicle = load_tables(table_dir)
     params = vehicle.params(0.0)
     diagrams = {
         "nasp_ascent": build_ascent_diagram(vehicle, params, nominal_decision().gnc()).diagram,
         "nasp_open_loop": build_open_loop_diagram(vehicle, params, np.zeros(M.U_SIZE)).diagram,
     }
-    out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     dot = shutil.which("dot")
     for name, diagram in diagrams.items():
@@ -50,12 +53,16 @@ def export(out_dir: Path, table_dir=DEFAULT_TABLE_DIR, max_depth=1) -> list[Path
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.diagram", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("diagrams"), help="output directory (default diagrams/)")
-    parser.add_argument("--tables", type=Path, default=DEFAULT_TABLE_DIR, help="directory of the vehicle tables")
+    parser.add_argument("--tables", type=Path, default=None,
+                        help="folder of the vehicle tables (default: $NASP_DRAKE_TABLES, else the repository's "
+                             "tables/, else the copy installed with the package)")
     args = parser.parse_args(argv)
     try:
         written = export(args.out, args.tables)
-    except (ValueError, KeyError) as exc:
+    except (ValueError, KeyError) as exc:  # TableError is a ValueError
         parser.exit(2, f"error: {exc}\n")
+    except subprocess.CalledProcessError as exc:
+        parser.exit(1, f"error: Graphviz dot failed ({exc})\n")
     for path in written:
         print(path)
     if not any(p.suffix == ".svg" for p in written):

@@ -27,13 +27,13 @@ import dataclasses
 import json
 import math
 import os
-import platform
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from .outputs import atomic_write, prepare_out_dir, versions
 from .mission import DEFAULT_MASS_PRESET, MASS_PRESETS, MISSION, mass_preset
 from .simulation.runner import PATHS, PLANT_CHECKS
 
@@ -46,39 +46,7 @@ KEPLER_NAMES = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_ra
 DEFAULT_DURATION_S = {"coast": 1000.0, "open-loop": 120.0}  # ascents: Table 5.11's limit (mission)
 
 
-def versions() -> dict:
-    """Versions of Python and of the packages a result depends on."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    out = {"python": platform.python_version()}
-    for name in ("nasp_drake", "drake", "numpy", "scipy", "numba", "pandas", "pygmo"):
-        try:
-            out[name] = version(name)
-        except PackageNotFoundError:
-            out[name] = None
-    return out
-
-
-def _atomic_write(path: Path, text: str):
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def prepare_out_dir(out: Path) -> Path:
-    """Create ``out`` (and parents); a ValueError naming the problem if it is a file or not writable."""
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} exists and is not a folder; give a folder path")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {out} is not writable; give a folder you can write to")
-    return out
-
-
-def _final(state, mu=None) -> dict:
+def _final(state) -> dict:
     from .orbit import cartesian_to_kepler_array
 
     state = np.asarray(state, dtype=float)
@@ -112,8 +80,8 @@ def write_outputs(out_dir: Path, trajectory, summary: dict, run: dict):
     tmp = out_dir / "trajectory.csv.tmp"
     trajectory.to_csv(tmp, index=False)
     os.replace(tmp, out_dir / "trajectory.csv")
-    _atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
-    _atomic_write(out_dir / "run.json", json.dumps(run, indent=2, default=float) + "\n")
+    atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    atomic_write(out_dir / "run.json", json.dumps(run, indent=2, default=float) + "\n")
 
 
 def _positive(kind):
