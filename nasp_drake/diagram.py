@@ -24,11 +24,10 @@ def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
     ``table_dir``: the vehicle tables (default: nasp_drake.vehicle.tables.default_table_dir()).
     """
     from .decision import nominal_decision
+    from .outputs import prepare_out_dir
     from .simulation.diagram import build_ascent_diagram, build_open_loop_diagram
     from .simulation.runner import load_tables
     from .vehicle import model as M
-
-    from .outputs import prepare_out_dir
 
     prepare_out_dir(out_dir)
     vehicle = load_tables(table_dir)
