@@ -16,9 +16,10 @@ from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 
 pytestmark = pytest.mark.slow
 
+# strict: the day the centre of Table 8.13 reaches orbit this test fails, and the mark must go
 KNOWN_LIMIT = pytest.mark.xfail(
     reason="the centre of Table 8.13 diverges in pitch at about 46 km, Mach 18.6, when the thrust-vector trim "
-           "saturates (thesis section 9.2.4); see the G&C issue note", strict=False)
+           "saturates (thesis section 9.2.4); see the G&C issue note", strict=True)
 
 
 @pytest.fixture(scope="module")
@@ -85,23 +86,29 @@ def test_a_positive_deviation_moves_the_raan_against_the_earth_rotation(vehicle)
     assert d_raan < 0.0
 
 
-@pytest.mark.parametrize("case", ["nominal", "lateral_t0_3600", "failing"])
+@pytest.mark.parametrize("case", ["example", "nominal", "lateral_t0_3600", "failing"])
 def test_fast_path_and_drake_path_give_the_same_ascent(vehicle, case):
-    from nasp_drake.simulation.diagram import build_ascent_diagram
-    from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-    from nasp_drake.vehicle import model as M
+    """The one runner on both paths: same termination, final state, objectives and logged trajectory."""
     import dataclasses
+    from nasp_drake.simulation.runner import simulate
     decision, scenario = nominal_decision(), AscentScenario()
-    if case == "lateral_t0_3600":
+    if case == "example":
+        decision = Decision.from_json(ORBIT_EXAMPLE)
+    elif case == "lateral_t0_3600":
         decision, scenario = nominal_decision(lateral=True, delta_i0_deg=10.0, x_half=0.7), AscentScenario(launch_time_s=3600.0)
     elif case == "failing":
         decision = dataclasses.replace(decision, gamma_1_deg=60.0, gamma_2_deg=60.0)
-    fast = evaluate(decision, scenario, vehicle)
-    params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
-    d = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings))
-    sim = FixedStepRK4Simulator(d.diagram, d.create_context(scenario.initial_vector(decision), np.zeros(M.U_SIZE)),
-                                dt=0.1, limits=scenario.limits(), probe=d.probe)
-    drake = sim.run(scenario.duration_s)
-    assert drake.reason == fast.termination_reason
-    scale = np.maximum(np.abs(drake.state), 1.0)
-    assert np.max(np.abs(drake.state - fast.final_state) / scale) < 1e-9
+    fast = simulate(scenario, decision, path="fast", vehicle=vehicle, log_every=50)
+    drake = simulate(scenario, decision, path="drake", vehicle=vehicle, log_every=50)
+    assert drake.termination_reason == fast.termination_reason and drake.time_s == fast.time_s
+    scale = np.maximum(np.abs(fast.final_state), 1.0)
+    assert np.max(np.abs(drake.final_state - fast.final_state) / scale) < 1e-9
+    assert drake.f1 == pytest.approx(fast.f1, rel=1e-9, abs=1e-12)
+    assert drake.f2 == pytest.approx(fast.f2, rel=1e-9, abs=1e-12)
+    assert drake.max_dynamic_pressure_pa == pytest.approx(fast.max_dynamic_pressure_pa, rel=1e-9)
+    a, b = drake.trajectory, fast.trajectory
+    assert list(a.columns) == list(b.columns) and len(a) == len(b) and (a["phase"] == b["phase"]).all()
+    numeric = a.columns.drop("phase")
+    assert ((a[numeric] - b[numeric]).abs() <= 1e-6 * (1.0 + b[numeric].abs())).all().all()
+    if case == "example":
+        assert fast.termination_reason == "target_altitude_reached"

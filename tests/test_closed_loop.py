@@ -42,6 +42,10 @@ def test_diagram_and_fast_path_fly_the_same_closed_loop_ascent():
         last = result.log.iloc[-1]
         assert abs(last["flight_path_angle_deg"] - last["gamma_ref_deg"]) < 2.0
         if decision.lateral:
-            assert abs(last["bank_cmd_deg"]) > 0.0
+            # the heading guidance banks towards its reference (positive bank turns right, raising the
+            # heading) and keeps the heading on it
+            error = last["heading_ref_deg"] - last["heading_deg"]
+            assert np.sign(last["bank_cmd_deg"]) == np.sign(error) != 0.0
+            assert abs(error) < 0.05
         else:
             assert last["bank_cmd_deg"] == 0.0
