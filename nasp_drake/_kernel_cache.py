@@ -45,30 +45,29 @@ def kernel_sources(roots=KERNEL_ROOTS) -> list[Path]:
     return sorted(found)
 
 
-def _package_imports(path: Path) -> list[Path]:
-    """Files of this package that ``path`` imports with relative or ``nasp_drake.`` imports."""
-    import ast
+_FROM_IMPORT = re.compile(r"^[ \t]*from[ \t]+(\.+[\w.]*|nasp_drake(?:\.[\w.]*)?)[ \t]+import[ \t]+(\([^)]*\)|[^\n]+)",
+                          re.MULTILINE)
 
-    try:
-        tree = ast.parse(path.read_text(encoding="utf-8", errors="replace"))
-    except SyntaxError:
-        return []
+
+def _package_imports(path: Path) -> list[Path]:
+    """Files of this package that ``path`` imports with relative or ``nasp_drake.`` imports (module level or not)."""
     out = []
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = path.parent
-                for _ in range(node.level - 1):
-                    base = base.parent
-            elif (node.module or "").split(".")[0] == PACKAGE.name:
-                base = PACKAGE.parent
-            else:
-                continue
-            parts = (node.module or "").split(".") if node.module else []
-            target = base.joinpath(*parts)
-            candidates = [target.with_suffix(".py"), target / "__init__.py"]
-            candidates += [target / f"{alias.name}.py" for alias in node.names]
-            out += [c.resolve() for c in candidates if c.is_file()]
+    for module, names in _FROM_IMPORT.findall(path.read_text(encoding="utf-8", errors="replace")):
+        level = len(module) - len(module.lstrip("."))
+        if level:
+            base = path.parent
+            for _ in range(level - 1):
+                base = base.parent
+        else:
+            base = PACKAGE.parent
+        parts = [part for part in module.lstrip(".").split(".") if part]
+        target = base.joinpath(*parts)
+        candidates = [target.with_suffix(".py") if parts else None, target / "__init__.py"]
+        for name in re.sub(r"#[^\n]*", "", names).strip("()").split(","):
+            name = name.split(" as ")[0].strip()
+            if name.isidentifier():
+                candidates.append(target / f"{name}.py")
+        out += [c.resolve() for c in candidates if c is not None and c.is_file()]
     return out
 
 
