@@ -20,6 +20,7 @@ from ..flight_state import InitialConditions, initial_state
 from ..gnc import config as C
 from ..gnc.chain import gnc_table_ids
 from ..gnc.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, TargetOrbit, ascent_objectives
+from ..mission import MISSION
 from ..orbit import cartesian_to_kepler_array
 from ..vehicle import model as M
 from .fast import simulate_closed_loop
@@ -32,9 +33,9 @@ class AscentScenario:
 
     launch_time_s: float = 0.0  # [s] t0 (thesis Table 8.10), sets the Earth's orientation at take-off
     target: TargetOrbit = TargetOrbit()  # target orbit of Table 8.11 (RAAN 306 deg)
-    take_off_mass_kg: float = 136079.0  # [kg] thesis ch. 4 (Table 8.4 says 133,800: configuration)
-    empty_mass_kg: float = 59968.0  # [kg] thesis ch. 4 (Table 5.11 says 58,968: configuration)
-    duration_s: float = 4000.0  # [s] time limit of Table 5.11
+    take_off_mass_kg: float = MISSION.masses.take_off_mass_kg  # [kg] default preset (mission.MASS_PRESETS)
+    empty_mass_kg: float = MISSION.masses.empty_mass_kg  # [kg] default preset (mission.MASS_PRESETS)
+    duration_s: float = MISSION.limits.duration_max_s  # [s] time limit of Table 5.11
     dt_s: float = 0.1  # [s] RK4 step = G&C period (section 7.2.3)
     settings: C.GncSettings = C.GncSettings()  # gains and limits of chapter 6
     # initial-state offsets (sensitivity studies); zero reproduces Tables 5.12-5.13
@@ -54,6 +55,13 @@ class AscentScenario:
     def __post_init__(self):
         if self.failure_rule not in FAILURE_RULES:
             raise ValueError(f"failure_rule must be one of {', '.join(FAILURE_RULES)}, got {self.failure_rule!r}")
+        # the objective (target.inclination) and the heading guidance (settings.target_inclination) aim at one orbit
+        if self.target.inclination != self.settings.target_inclination:
+            raise ValueError(f"target.inclination ({self.target.inclination} rad) and settings.target_inclination "
+                             f"({self.settings.target_inclination} rad) must be the same orbit; replace both")
+        if not 0.0 < self.empty_mass_kg < self.take_off_mass_kg:
+            raise ValueError(f"masses must satisfy 0 < empty ({self.empty_mass_kg} kg) < take-off "
+                             f"({self.take_off_mass_kg} kg)")
 
     def initial_conditions(self, decision: Decision) -> InitialConditions:
         base = InitialConditions()
