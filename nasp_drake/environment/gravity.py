@@ -32,14 +32,22 @@ def gravity_acceleration_kernel(x, y, z, mu, j2, r_ref, out):
     g = -mu r / |r|^3 - (3/2) J2 mu R^2 / |r|^5 * [x (1 - 5 z^2/r^2), y (1 - 5 z^2/r^2), z (3 - 5 z^2/r^2)]
     (gradient of eq 4.5 truncated at J2).
     """
+    gx, gy, gz = gravity_acceleration_xyz(x, y, z, mu, j2, r_ref)
+    out[0] = gx
+    out[1] = gy
+    out[2] = gz
+
+
+@njit(cache=True)
+def gravity_acceleration_xyz(x, y, z, mu, j2, r_ref):
+    """:func:`gravity_acceleration_kernel` as a tuple (gx, gy, gz) [m/s^2], for the allocation-free hot loop."""
     r2 = x * x + y * y + z * z
     r = np.sqrt(r2)
     inv_r3 = 1.0 / (r2 * r)
     zz = z * z / r2
     k = 1.5 * j2 * mu * r_ref * r_ref * inv_r3 / r2
-    out[0] = -mu * x * inv_r3 - k * x * (1.0 - 5.0 * zz)
-    out[1] = -mu * y * inv_r3 - k * y * (1.0 - 5.0 * zz)
-    out[2] = -mu * z * inv_r3 - k * z * (3.0 - 5.0 * zz)
+    return (-mu * x * inv_r3 - k * x * (1.0 - 5.0 * zz), -mu * y * inv_r3 - k * y * (1.0 - 5.0 * zz),
+            -mu * z * inv_r3 - k * z * (3.0 - 5.0 * zz))
 
 
 @njit(cache=True)

@@ -10,6 +10,7 @@ fast path calls all five in this order. The phase (config.PHASE_*) is latched: i
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -17,10 +18,9 @@ from numba import njit
 from ..flight_state import (FS_ANGLE_OF_ATTACK, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
                             FS_LATITUDE, FS_RADIUS, FS_SIDESLIP, FS_SIZE, FS_VELOCITY_EAST,
                             FS_VELOCITY_NORTH, FS_ALTITUDE, flight_state_kernel)
-from ..frames import C_A_B, matrix_from_quaternion
 from ..vehicle import aerodynamics as A
+from ..vehicle import bundle as V
 from ..vehicle import model as M
-from ..vehicle.tables import bank_lookup, table_ids
 from . import config as C
 from .attitude import (body_rate_command, indi_increment, limit_command, pull_up_max_step, rcs_effectiveness,
                        surface_effectiveness)
@@ -28,24 +28,6 @@ from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajector
                        wrap_angle)
 from . import reference as R
 from .trim import tvc_pitch_effectiveness, trim_increment
-
-# derivative tables the chain reads (ids vector ``gtid``), see gnc_table_ids
-(D_CT_PHI, D_CL_BASIC_A, D_CL_EL_A, D_CL_ER_A, D_CL_CA_A,
- D_ROLL_EL, D_ROLL_ER, D_ROLL_RU, D_CM_EL, D_CM_ER, D_CN_RU, D_CY_RU, D_CD_EL, D_CD_ER, D_CL_EL, D_CL_ER,
- D_CM_CA, D_CD_CA, D_CL_CA) = range(19)
-GNC_TABLES = (
-    "dCT/dequivalence_ratio", "dCL_basic/dalpha", "dCL_elevon_left/dalpha", "dCL_elevon_right/dalpha",
-    "dCL_canard/dalpha",
-    "dCl_elevon_left/ddelta", "dCl_elevon_right/ddelta", "dCl_rudder/ddelta", "dCm_elevon_left/ddelta",
-    "dCm_elevon_right/ddelta", "dCn_rudder/ddelta", "dCY_rudder/ddelta", "dCD_elevon_left/ddelta",
-    "dCD_elevon_right/ddelta", "dCL_elevon_left/ddelta", "dCL_elevon_right/ddelta",
-    "dCm_canard/ddelta", "dCD_canard/ddelta", "dCL_canard/ddelta",
-)
-
-
-def gnc_table_ids(bank) -> np.ndarray:
-    return table_ids(bank, GNC_TABLES, "the derivative tables")
-
 
 #: Near the highest latitude of the target orbit (inertial heading within 10 deg of east) the heading law
 #: of eqs 5.24-5.29 becomes ill-conditioned: its reference heading changes ever faster with latitude and
@@ -90,57 +72,133 @@ def phase_for(previous_phase, altitude, gnc):
     return max(phase, previous_phase)
 
 
+class Evaluation(NamedTuple):
+    """Scratch of the G&C chain: one evaluation of the model (env, loads, flight state, table point) and work vectors.
+
+    Built once (:func:`new_evaluation`) and reused at every instant: the stage kernels allocate nothing.
+    """
+
+    env: np.ndarray  # (model.E_SIZE) environment at x
+    loads: np.ndarray  # (model.L_SIZE) loads at (x, u)
+    fs: np.ndarray  # (flight_state.FS_SIZE) flight state at (t, x)
+    point: V.AeroPoint  # located table coordinates and partial sums of the loads
+    vectors: np.ndarray  # (W_SIZE, 3) work vectors of the stage laws (W_*)
+    u_a: np.ndarray  # (model.U_SIZE) actuators between stages
+    u_b: np.ndarray
+    c_a: np.ndarray  # (config.C_SIZE) commands between stages
+    c_b: np.ndarray
+
+
+W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_SIZE = range(5)
+
+
 @njit(cache=True)
-def _evaluate(t, x, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs):
-    M.environment_kernel(x, params, env)
-    M.vehicle_loads(x, u, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, loads)
+def new_evaluation():
+    """A fresh :class:`Evaluation` scratch."""
+    return Evaluation(np.zeros(M.E_SIZE), np.zeros(M.L_SIZE), np.zeros(FS_SIZE), V.new_aero_point_kernel(),
+                      np.zeros((W_SIZE, 3)), np.zeros(M.U_SIZE), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
+                      np.zeros(C.C_SIZE))
+
+
+@njit(cache=True)
+def evaluate_flight_state(t, x, params, ev):
+    """Flight state of the instant into ev.fs."""
     angle = params[M.P_EARTH_ANGLE_AT_T0] + params[M.P_OMEGA_EARTH] * t
-    flight_state_kernel(x[0:3], x[3:6], x[6:10], angle, params[M.P_OMEGA_EARTH], fs)
+    flight_state_kernel(x[M.X_POSITION:M.X_POSITION + 3], x[M.X_VELOCITY:M.X_VELOCITY + 3],
+                        x[M.X_QUAT:M.X_QUAT + 4], angle, params[M.P_OMEGA_EARTH], ev.fs)
+
+
+@njit(cache=True)
+def evaluate_model(t, x, u, params, veh, ev):
+    """Environment, loads and flight state at (t, x, u) into ev (the model evaluation each stage reads)."""
+    M.environment_kernel(x, params, ev.env)
+    M.vehicle_loads(x, u, ev.env, params, veh, ev.point, ev.loads)
+    evaluate_flight_state(t, x, params, ev)
+
+
+@njit(cache=True)
+def _only_engine_canard_changed(u_old, u_new):
+    return (u_old[M.U_ELEVON_LEFT] == u_new[M.U_ELEVON_LEFT] and u_old[M.U_ELEVON_RIGHT] == u_new[M.U_ELEVON_RIGHT]
+            and u_old[M.U_RUDDER] == u_new[M.U_RUDDER])
+
+
+@njit(cache=True)
+def reevaluate_model(t, x, u_old, u_new, params, veh, ev):
+    """ev evaluated at (t, x, u_old) -> at (t, x, u_new): only the canard, engine, thrust-vector and RCS terms
+    when the elevons and rudder are unchanged (the throttle and trim stages), else a full evaluation."""
+    if _only_engine_canard_changed(u_old, u_new):
+        M.engine_canard_loads(x, u_new, params, veh, ev.point, ev.loads)
+    else:
+        evaluate_model(t, x, u_new, params, veh, ev)
+
+
+@njit(cache=True)
+def _local_axes(x):
+    """Unit radial, east and north vectors in I at x (spherical Earth), as 9 floats (np.cross's arithmetic)."""
+    r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+    norm = math.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2)
+    rn0, rn1, rn2 = r0 / norm, r1 / norm, r2 / norm
+    # east = [0, 0, 1] x rn
+    e0 = 0.0 * rn2 - 1.0 * rn1
+    e1 = 1.0 * rn0 - 0.0 * rn2
+    e2 = 0.0 * rn1 - 0.0 * rn0
+    ne = math.sqrt(e0 ** 2 + e1 ** 2 + e2 ** 2)
+    if ne > 1e-12:
+        e0, e1, e2 = e0 / ne, e1 / ne, e2 / ne
+    else:
+        e0, e1, e2 = 0.0, 1.0, 0.0
+    # north = rn x east
+    n0 = rn1 * e2 - rn2 * e1
+    n1 = rn2 * e0 - rn0 * e2
+    n2 = rn0 * e1 - rn1 * e0
+    return rn0, rn1, rn2, e0, e1, e2, n0, n1, n2
 
 
 @njit(cache=True)
 def trajectory_forces(x, env, loads, fs):
     """(F_V, F_gamma up, F_chi right) of all forces in TG, and the lift-like and side-like
     non-gravitational forces of the aerodynamic frame at zero bank (for the bank law)."""
-    c_i_b = matrix_from_quaternion(x[6:10])
-    fb = loads[M.L_F_AERO:M.L_F_AERO + 3] + loads[M.L_F_THRUST:M.L_F_THRUST + 3]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = M.quaternion_matrix(
+        x[M.X_QUAT], x[M.X_QUAT + 1], x[M.X_QUAT + 2], x[M.X_QUAT + 3])
+    fb0 = loads[M.L_F_AERO] + loads[M.L_F_THRUST]
+    fb1 = loads[M.L_F_AERO + 1] + loads[M.L_F_THRUST + 1]
+    fb2 = loads[M.L_F_AERO + 2] + loads[M.L_F_THRUST + 2]
     mass = x[M.X_MASS]
-    f_i = np.empty(3)
-    for k in range(3):
-        f_i[k] = c_i_b[k, 0] * fb[0] + c_i_b[k, 1] * fb[1] + c_i_b[k, 2] * fb[2] + mass * env[M.E_GRAVITY + k]
-    r = x[0:3]
-    rn = r / math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2)
+    fi0 = c00 * fb0 + c01 * fb1 + c02 * fb2 + mass * env[M.E_GRAVITY]
+    fi1 = c10 * fb0 + c11 * fb1 + c12 * fb2 + mass * env[M.E_GRAVITY + 1]
+    fi2 = c20 * fb0 + c21 * fb1 + c22 * fb2 + mass * env[M.E_GRAVITY + 2]
+    rn0, rn1, rn2, e0, e1, e2, n0, n1, n2 = _local_axes(x)
     gamma, chi = fs[FS_FLIGHT_PATH_ANGLE], fs[FS_HEADING]
-    # trajectory axes in I, from the local north-east-down axes rebuilt from r (spherical Earth)
-    down = -rn
-    z_axis = np.array([0.0, 0.0, 1.0])
-    east = np.cross(z_axis, rn)
-    ne = math.sqrt(east[0] ** 2 + east[1] ** 2 + east[2] ** 2)
-    east = east / ne if ne > 1e-12 else np.array([0.0, 1.0, 0.0])
-    north = np.cross(rn, east)
+    # trajectory axes in I, from the local north-east-down axes rebuilt from r (spherical Earth); down = -rn
+    d0, d1, d2 = -rn0, -rn1, -rn2
     cg, sg, cc, sc = math.cos(gamma), math.sin(gamma), math.cos(chi), math.sin(chi)
-    x_t = cg * (cc * north + sc * east) - sg * down
-    y_t = -sc * north + cc * east
-    z_t = sg * (cc * north + sc * east) + cg * down
-    f_v = f_i[0] * x_t[0] + f_i[1] * x_t[1] + f_i[2] * x_t[2]
-    f_chi = f_i[0] * y_t[0] + f_i[1] * y_t[1] + f_i[2] * y_t[2]
-    f_gamma = -(f_i[0] * z_t[0] + f_i[1] * z_t[1] + f_i[2] * z_t[2])
-    c_a_b = C_A_B(loads[M.L_ALPHA], loads[M.L_BETA])
-    fa1 = c_a_b[1, 0] * fb[0] + c_a_b[1, 1] * fb[1] + c_a_b[1, 2] * fb[2]
-    fa2 = c_a_b[2, 0] * fb[0] + c_a_b[2, 1] * fb[1] + c_a_b[2, 2] * fb[2]
-    gravity = -(env[M.E_GRAVITY] * rn[0] + env[M.E_GRAVITY + 1] * rn[1] + env[M.E_GRAVITY + 2] * rn[2])
+    h0, h1, h2 = cc * n0 + sc * e0, cc * n1 + sc * e1, cc * n2 + sc * e2
+    xt0, xt1, xt2 = cg * h0 - sg * d0, cg * h1 - sg * d1, cg * h2 - sg * d2
+    yt0, yt1, yt2 = -sc * n0 + cc * e0, -sc * n1 + cc * e1, -sc * n2 + cc * e2
+    zt0, zt1, zt2 = sg * h0 + cg * d0, sg * h1 + cg * d1, sg * h2 + cg * d2
+    f_v = fi0 * xt0 + fi1 * xt1 + fi2 * xt2
+    f_chi = fi0 * yt0 + fi1 * yt1 + fi2 * yt2
+    f_gamma = -(fi0 * zt0 + fi1 * zt1 + fi2 * zt2)
+    # rows 1 and 2 of C_A_B = C_z(beta) C_y(-alpha) (eq 3.18), frames.mat3_mul's arithmetic
+    alpha, beta = loads[M.L_ALPHA], loads[M.L_BETA]
+    ca, sa = math.cos(-alpha), math.sin(-alpha)
+    cb, sb = math.cos(beta), math.sin(beta)
+    m10 = -sb * ca + cb * 0.0 + 0.0 * sa
+    m11 = -sb * 0.0 + cb * 1.0 + 0.0 * 0.0
+    m12 = -sb * -sa + cb * 0.0 + 0.0 * ca
+    m20 = 0.0 * ca + 0.0 * 0.0 + 1.0 * sa
+    m21 = 0.0 * 0.0 + 0.0 * 1.0 + 1.0 * 0.0
+    m22 = 0.0 * -sa + 0.0 * 0.0 + 1.0 * ca
+    fa1 = m10 * fb0 + m11 * fb1 + m12 * fb2
+    fa2 = m20 * fb0 + m21 * fb1 + m22 * fb2
+    gravity = -(env[M.E_GRAVITY] * rn0 + env[M.E_GRAVITY + 1] * rn1 + env[M.E_GRAVITY + 2] * rn2)
     return f_v, f_gamma, f_chi, -fa2, fa1, gravity
 
 
 @njit(cache=True)
-def _lk(meta, axes, limits, values, tid, x0, x1, x2):
-    return bank_lookup(meta, axes, limits, values, tid, x0, x1, x2)
-
-
-@njit(cache=True)
-def stage_throttle_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                        prop_tid, mass_table, gtid, u_out, cmd_out):
+def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_throttle` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     cmd_out[C.C_PHASE] = phase
@@ -158,7 +216,7 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, 
     vdot0, _, _ = trajectory_rates(f_v, f_gamma, f_chi, x[M.X_MASS], speed, fs[FS_FLIGHT_PATH_ANGLE],
                                    fs[FS_HEADING], fs[FS_RADIUS], fs[FS_LATITUDE], params[M.P_OMEGA_EARTH])
     phi0 = u_in[M.U_EQUIVALENCE_RATIO]
-    dct = _lk(meta, axes, limits, values, gtid[D_CT_PHI], loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
+    dct = V.engine_value(veh, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
     phi = throttle_indi(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS],
                         u_in[M.U_THRUST_ELEVATION], loads[M.L_ALPHA], gnc[C.G_PHI_MAX])
     # the axial load itself (body x, thrust along the vectored line): at a high angle of attack much
@@ -174,19 +232,16 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, 
 
 
 @njit(cache=True)
-def stage_throttle(t, x, u_in, cmd_in, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid,
-                   mass_table, gtid, u_out, cmd_out):
+def stage_throttle(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Equivalence ratio (eqs 6.9-6.10/6.11, 6.19a-6.22a); engine off in the coast."""
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    _evaluate(t, x, u_in, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_throttle_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                        prop_tid, mass_table, gtid, u_out, cmd_out)
+    evaluate_model(t, x, u_in, params, veh, ev)
+    stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @njit(cache=True)
-def stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                    prop_tid, mass_table, gtid, u_out, cmd_out):
+def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_trim` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     if phase == C.PHASE_COAST:
@@ -196,32 +251,33 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta
     x_cg, iyy = loads[M.L_X_CG], loads[M.L_IYY]
     canard = u_in[M.U_CANARD]
     # natural (body) pitching moment about the c.g., lift transfer included
-    coeff = np.zeros(6)
-    coeff[A.C_D] = _lk(meta, axes, limits, values, aero_tid[A.K_CD_BASIC], mach, alpha, 0.0)
-    coeff[A.C_L] = _lk(meta, axes, limits, values, aero_tid[A.K_CL_BASIC], mach, alpha, 0.0)
-    coeff[A.C_PITCH] = _lk(meta, axes, limits, values, aero_tid[A.K_CM_BASIC], mach, alpha, 0.0)
+    point = ev.point
+    cd = V.basic_value(veh, point, V.B_CD)
+    cl = V.basic_value(veh, point, V.B_CL)
+    cm = V.basic_value(veh, point, V.B_CM)
     use_canard = mach <= gnc[C.G_CANARD_MACH]
     if use_canard:
-        coeff[A.C_D] += _lk(meta, axes, limits, values, aero_tid[A.K_CD_CA], mach, canard, alpha)
-        coeff[A.C_L] += _lk(meta, axes, limits, values, aero_tid[A.K_CL_CA], mach, canard, alpha)
-        coeff[A.C_PITCH] += _lk(meta, axes, limits, values, aero_tid[A.K_CM_CA], mach, canard, alpha)
-    f, m = np.empty(3), np.empty(3)
-    A.aero_forces_moments(coeff, qdyn, alpha, loads[M.L_BETA], s_ref, b_ref, c_ref, x_cg, f, m)
+        V.point_locate_canard(veh, point, mach, canard, alpha)
+        cd += V.canard_value(veh, point, V.CA_CD)
+        cl += V.canard_value(veh, point, V.CA_CL)
+        cm += V.canard_value(veh, point, V.CA_CM)
+    _, _, _, _, m_pitch, _ = A.aero_forces_moments_scalar(cd, 0.0, cl, 0.0, cm, 0.0, qdyn, alpha, loads[M.L_BETA],
+                                                          s_ref, b_ref, c_ref, x_cg)
     p, r = x[M.X_RATE], x[M.X_RATE + 2]
     gyro = (loads[M.L_IZZ] - loads[M.L_IXX]) * p * r
     if use_canard:
-        qdot0 = (m[1] + gyro) / iyy
+        qdot0 = (m_pitch + gyro) / iyy
         sa, ca = math.sin(alpha), math.cos(alpha)
-        dcz = (-_lk(meta, axes, limits, values, gtid[D_CD_CA], mach, canard, alpha) * sa
-               - _lk(meta, axes, limits, values, gtid[D_CL_CA], mach, canard, alpha) * ca)
-        dm = qdyn * s_ref * (c_ref * _lk(meta, axes, limits, values, gtid[D_CM_CA], mach, canard, alpha) - dcz * x_cg)
+        dcz = (-V.canard_value(veh, point, V.CA_DCD_DDELTA) * sa
+               - V.canard_value(veh, point, V.CA_DCL_DDELTA) * ca)
+        dm = qdyn * s_ref * (c_ref * V.canard_value(veh, point, V.CA_DCM_DDELTA) - dcz * x_cg)
         target = canard + trim_increment(qdot0, iyy, dm)
         u_out[M.U_CANARD] = limit_command(canard, target, gnc[C.G_MAX_STEP], -gnc[C.G_CANARD_LIMIT],
                                           gnc[C.G_CANARD_LIMIT])
     else:
         u_out[M.U_CANARD] = 0.0  # retracted above Mach 0.9
         eps = u_in[M.U_THRUST_ELEVATION]
-        qdot0 = (m[1] + loads[M.L_M_THRUST + 1] + gyro) / iyy
+        qdot0 = (m_pitch + loads[M.L_M_THRUST + 1] + gyro) / iyy
         dm = tvc_pitch_effectiveness(loads[M.L_THRUST], eps, x_cg, params[M.P_COT_AFT_OF_MRC])
         target = eps + trim_increment(qdot0, iyy, dm)
         u_out[M.U_THRUST_ELEVATION] = limit_command(eps, target, gnc[C.G_MAX_STEP], -gnc[C.G_TVC_LIMIT],
@@ -229,19 +285,16 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta
 
 
 @njit(cache=True)
-def stage_trim(t, x, u_in, cmd_in, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid,
-               mass_table, gtid, u_out, cmd_out):
+def stage_trim(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Canard (M <= 0.9, eqs 6.35-6.38) or thrust-vector (eqs 6.39-6.42) trim of the natural pitch moment."""
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    _evaluate(t, x, u_in, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                    prop_tid, mass_table, gtid, u_out, cmd_out)
+    evaluate_model(t, x, u_in, params, veh, ev)
+    stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @njit(cache=True)
-def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                                 prop_tid, mass_table, gtid, u_out, cmd_out):
+def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_attitude_guidance` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     altitude, speed = fs[FS_ALTITUDE], fs[FS_GROUND_SPEED]
@@ -257,11 +310,13 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, para
         gamma_ref = gamma_reference(altitude, gnc)
         nu_gamma = gnc[C.G_K_GAMMA] * (gamma_ref - gamma)
         mach, qdyn, alpha = loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_ALPHA]
-        cl_alpha = (_lk(meta, axes, limits, values, gtid[D_CL_BASIC_A], mach, alpha, 0.0)
-                    + _lk(meta, axes, limits, values, gtid[D_CL_EL_A], mach, u_in[M.U_ELEVON_LEFT], alpha)
-                    + _lk(meta, axes, limits, values, gtid[D_CL_ER_A], mach, u_in[M.U_ELEVON_RIGHT], alpha))
+        point = ev.point
+        cl_alpha = (V.basic_value(veh, point, V.B_DCL_DALPHA)
+                    + V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_DCL_DALPHA, u_in[M.U_ELEVON_LEFT])
+                    + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_DCL_DALPHA, u_in[M.U_ELEVON_RIGHT]))
         if mach <= gnc[C.G_CANARD_MACH]:
-            cl_alpha += _lk(meta, axes, limits, values, gtid[D_CL_CA_A], mach, u_in[M.U_CANARD], alpha)
+            V.point_locate_canard(veh, point, mach, u_in[M.U_CANARD], alpha)
+            cl_alpha += V.canard_value(veh, point, V.CA_DCL_DALPHA)
         cmd_out[C.C_GAMMA_REF] = gamma_ref
         cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot0, cl_alpha, qdyn, params[M.P_S_REF], mass, speed,
                                             fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
@@ -291,41 +346,39 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, para
 
 
 @njit(cache=True)
-def stage_attitude_guidance(t, x, u_in, cmd_in, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid,
-                            mass_table, gtid, u_out, cmd_out):
+def stage_attitude_guidance(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Commanded alpha (INDI, eq 6.21b; or the pull-up reference), bank (NDI, eq 6.48) and sideslip (0)."""
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    _evaluate(t, x, u_in, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                                 prop_tid, mass_table, gtid, u_out, cmd_out)
+    evaluate_model(t, x, u_in, params, veh, ev)
+    stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @njit(cache=True)
-def vertical_frame_rate_in_body(x, fs, params):
+def vertical_frame_rate_in_body(x, fs, params, out):
     """Rotation rate of the local vertical frame w.r.t. inertial space, in body axes (Earth rate + transport rate)."""
     lat = fs[FS_LATITUDE]
     r = fs[FS_RADIUS]
     omega = params[M.P_OMEGA_EARTH]
     vn, ve = fs[FS_VELOCITY_NORTH], fs[FS_VELOCITY_EAST]
     # in NED axes: Earth rotation [w cos(lat), 0, -w sin(lat)] plus transport [ve/r, -vn/r, -ve tan(lat)/r]
-    w_ned = np.array([omega * math.cos(lat) + ve / r, -vn / r, -omega * math.sin(lat) - ve * math.tan(lat) / r])
-    rn = x[0:3] / math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
-    east = np.cross(np.array([0.0, 0.0, 1.0]), rn)
-    ne = math.sqrt(east[0] ** 2 + east[1] ** 2 + east[2] ** 2)
-    east = east / ne if ne > 1e-12 else np.array([0.0, 1.0, 0.0])
-    north = np.cross(rn, east)
-    w_i = w_ned[0] * north + w_ned[1] * east - w_ned[2] * rn
-    c_i_b = matrix_from_quaternion(x[6:10])
-    out = np.empty(3)
-    for k in range(3):
-        out[k] = c_i_b[0, k] * w_i[0] + c_i_b[1, k] * w_i[1] + c_i_b[2, k] * w_i[2]
+    w0 = omega * math.cos(lat) + ve / r
+    w1 = -vn / r
+    w2 = -omega * math.sin(lat) - ve * math.tan(lat) / r
+    rn0, rn1, rn2, e0, e1, e2, n0, n1, n2 = _local_axes(x)
+    wi0 = w0 * n0 + w1 * e0 - w2 * rn0
+    wi1 = w0 * n1 + w1 * e1 - w2 * rn1
+    wi2 = w0 * n2 + w1 * e2 - w2 * rn2
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = M.quaternion_matrix(
+        x[M.X_QUAT], x[M.X_QUAT + 1], x[M.X_QUAT + 2], x[M.X_QUAT + 3])
+    out[0] = c00 * wi0 + c10 * wi1 + c20 * wi2
+    out[1] = c01 * wi0 + c11 * wi1 + c21 * wi2
+    out[2] = c02 * wi0 + c12 * wi1 + c22 * wi2
     return out
 
 
 @njit(cache=True)
-def stage_rates_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                     prop_tid, mass_table, gtid, u_out, cmd_out):
+def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_rates` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     if phase == C.PHASE_ASCENT:
@@ -337,39 +390,37 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, met
     nu_alpha = ka * (cmd_in[C.C_ALPHA_CMD] - alpha)
     nu_beta = ks * (cmd_in[C.C_BETA_CMD] - beta)
     rates = body_rate_command(nu_bank, nu_alpha, nu_beta, alpha, beta, bank, fs[FS_FLIGHT_PATH_ANGLE],
-                              cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0], vertical_frame_rate_in_body(x, fs, params))
+                              cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0],
+                              vertical_frame_rate_in_body(x, fs, params, ev.vectors[W_FRAME_RATE]))
     cmd_out[C.C_P_CMD] = rates[0]
     cmd_out[C.C_Q_CMD] = rates[1]
     cmd_out[C.C_R_CMD] = rates[2]
 
 
 @njit(cache=True)
-def stage_rates(t, x, u_in, cmd_in, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid,
-                mass_table, gtid, u_out, cmd_out):
+def stage_rates(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Commanded body rates by NDI (eqs 6.23-6.27), gains of eq 6.50a in the ascent, 6.50b after."""
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    _evaluate(t, x, u_in, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_rates_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                     prop_tid, mass_table, gtid, u_out, cmd_out)
+    evaluate_model(t, x, u_in, params, veh, ev)
+    stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @njit(cache=True)
-def stage_deflections_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                           prop_tid, mass_table, gtid, u_out, cmd_out):
+def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_deflections` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     omega = x[M.X_RATE:M.X_RATE + 3]
-    inertia = np.array([loads[M.L_IXX], loads[M.L_IYY], loads[M.L_IZZ]])
-    omegadot0 = np.empty(3)
-    h = inertia * omega
-    gyro = np.array([omega[1] * h[2] - omega[2] * h[1], omega[2] * h[0] - omega[0] * h[2],
-                     omega[0] * h[1] - omega[1] * h[0]])
-    for k in range(3):
-        moment = loads[M.L_M_AERO + k] + loads[M.L_M_THRUST + k] + loads[M.L_M_RCS + k]
-        omegadot0[k] = (moment - gyro[k]) / inertia[k]
-    nu = np.array([gnc[C.G_K_P] * (cmd_in[C.C_P_CMD] - omega[0]), gnc[C.G_K_Q] * (cmd_in[C.C_Q_CMD] - omega[1]),
-                   gnc[C.G_K_R] * (cmd_in[C.C_R_CMD] - omega[2])])
+    inertia, omegadot0, nu = ev.vectors[W_INERTIA], ev.vectors[W_OMEGADOT0], ev.vectors[W_NU]
+    inertia[0], inertia[1], inertia[2] = loads[M.L_IXX], loads[M.L_IYY], loads[M.L_IZZ]
+    h0, h1, h2 = inertia[0] * omega[0], inertia[1] * omega[1], inertia[2] * omega[2]
+    gyro0, gyro1, gyro2 = omega[1] * h2 - omega[2] * h1, omega[2] * h0 - omega[0] * h2, omega[0] * h1 - omega[1] * h0
+    omegadot0[0] = (loads[M.L_M_AERO] + loads[M.L_M_THRUST] + loads[M.L_M_RCS] - gyro0) / inertia[0]
+    omegadot0[1] = (loads[M.L_M_AERO + 1] + loads[M.L_M_THRUST + 1] + loads[M.L_M_RCS + 1] - gyro1) / inertia[1]
+    omegadot0[2] = (loads[M.L_M_AERO + 2] + loads[M.L_M_THRUST + 2] + loads[M.L_M_RCS + 2] - gyro2) / inertia[2]
+    nu[0] = gnc[C.G_K_P] * (cmd_in[C.C_P_CMD] - omega[0])
+    nu[1] = gnc[C.G_K_Q] * (cmd_in[C.C_Q_CMD] - omega[1])
+    nu[2] = gnc[C.G_K_R] * (cmd_in[C.C_R_CMD] - omega[2])
     qdyn = loads[M.L_DYNAMIC_PRESSURE]
     s_ref, b_ref, c_ref = params[M.P_S_REF], params[M.P_B_REF], params[M.P_C_REF]
     if phase == C.PHASE_COAST:
@@ -381,17 +432,17 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gn
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]
     eff = surface_effectiveness(
         qdyn, s_ref, b_ref, c_ref, loads[M.L_X_CG], alpha,
-        _lk(meta, axes, limits, values, gtid[D_ROLL_EL], mach, d_el, alpha),
-        _lk(meta, axes, limits, values, gtid[D_ROLL_ER], mach, d_er, alpha),
-        _lk(meta, axes, limits, values, gtid[D_ROLL_RU], mach, d_r, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CM_EL], mach, d_el, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CM_ER], mach, d_er, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CN_RU], mach, d_r, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CY_RU], mach, d_r, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CD_EL], mach, d_el, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CD_ER], mach, d_er, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CL_EL], mach, d_el, alpha),
-        _lk(meta, axes, limits, values, gtid[D_CL_ER], mach, d_er, alpha))
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCROLL_DDELTA, d_el),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCROLL_DDELTA, d_er),
+        V.surface_value_at(veh, ev.point, V.S_RUDDER, V.SC_DCROLL_DDELTA, d_r),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCM_DDELTA, d_el),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCM_DDELTA, d_er),
+        V.surface_value_at(veh, ev.point, V.S_RUDDER, V.SC_DCN_DDELTA, d_r),
+        V.surface_value_at(veh, ev.point, V.S_RUDDER, V.SC_DCY_DDELTA, d_r),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCD_DDELTA, d_el),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCD_DDELTA, d_er),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCL_DDELTA, d_el),
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCL_DDELTA, d_er))
     du = indi_increment(eff, inertia, nu, omegadot0)
     step = gnc[C.G_MAX_STEP]
     if phase == C.PHASE_PULL_UP:
@@ -404,38 +455,35 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gn
 
 
 @njit(cache=True)
-def stage_deflections(t, x, u_in, cmd_in, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid,
-                      mass_table, gtid, u_out, cmd_out):
+def stage_deflections(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43); RCS coefficients in the coast (6.44-6.46)."""
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    _evaluate(t, x, u_in, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_deflections_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                           prop_tid, mass_table, gtid, u_out, cmd_out)
+    evaluate_model(t, x, u_in, params, veh, ev)
+    stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @njit(cache=True)
-def gnc_update(t, x, u_held, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid, mass_table, gtid,
-               u_new, cmd):
+def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd):
     """The whole chain of one update instant (the fast path's call).
 
-    The same stage laws in the same order as the Diagram's five systems; the vehicle model is
-    evaluated once per distinct actuator vector (after the throttle, after the trim; the alpha/bank,
-    rate and surface stages do not change the actuators before the last of them), which gives the
-    same numbers as the five separate evaluations of the Diagram.
+    The same stage laws in the same order as the Diagram's five systems. The vehicle model is
+    evaluated once per distinct actuator vector, and incrementally: the throttle and the trim
+    change only the equivalence ratio, the thrust elevation and the canard, so after them only
+    those terms are recomputed (:func:`reevaluate_model`); the alpha/bank, rate and surface
+    stages do not change the actuators before the last of them. ``evaluated``: ev.env, ev.loads
+    and ev.point already hold the model at (x, u_held) (the simulator's post-step evaluation with
+    no actuator bias), so only the flight state is computed. The numbers are those of the five
+    separate evaluations of the Diagram.
     """
-    env, loads, fs = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FS_SIZE)
-    u_a, u_b = np.empty(M.U_SIZE), np.empty(M.U_SIZE)
-    c_a, c_b = np.zeros(C.C_SIZE), np.zeros(C.C_SIZE)
-    _evaluate(t, x, u_held, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_throttle_core(t, x, u_held, c_a, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                        prop_tid, mass_table, gtid, u_a, c_b)
-    _evaluate(t, x, u_a, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_trim_core(t, x, u_a, c_b, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                    prop_tid, mass_table, gtid, u_b, c_a)
-    _evaluate(t, x, u_b, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, fs)
-    stage_attitude_guidance_core(t, x, u_b, c_a, phase, env, loads, fs, params, gnc, meta, axes, limits, values,
-                                 aero_tid, prop_tid, mass_table, gtid, u_a, c_b)
-    stage_rates_core(t, x, u_a, c_b, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                     prop_tid, mass_table, gtid, u_b, c_a)
-    stage_deflections_core(t, x, u_b, c_a, phase, env, loads, fs, params, gnc, meta, axes, limits, values, aero_tid,
-                           prop_tid, mass_table, gtid, u_new, cmd)
+    u_a, u_b, c_a, c_b = ev.u_a, ev.u_b, ev.c_a, ev.c_b
+    c_a[:] = 0.0
+    if evaluated:
+        evaluate_flight_state(t, x, params, ev)
+    else:
+        evaluate_model(t, x, u_held, params, veh, ev)
+    stage_throttle_core(t, x, u_held, c_a, phase, ev, params, gnc, veh, u_a, c_b)
+    reevaluate_model(t, x, u_held, u_a, params, veh, ev)
+    stage_trim_core(t, x, u_a, c_b, phase, ev, params, gnc, veh, u_b, c_a)
+    reevaluate_model(t, x, u_a, u_b, params, veh, ev)
+    stage_attitude_guidance_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_a, c_b)
+    stage_rates_core(t, x, u_a, c_b, phase, ev, params, gnc, veh, u_b, c_a)
+    stage_deflections_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_new, cmd)

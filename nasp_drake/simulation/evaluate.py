@@ -13,16 +13,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
+import numba
 from numba import njit, prange
 
 from ..decision import Decision, launch_heading
 from ..flight_state import InitialConditions, initial_state
 from ..gnc import config as C
-from ..gnc.chain import gnc_table_ids
 from ..gnc.objectives import TargetOrbit, ascent_objectives
 from ..orbit import cartesian_to_kepler_array
 from ..vehicle import model as M
-from .fast import simulate_closed_loop
+from ..vehicle.bundle import new_aero_point
+from .fast import LOG_CMD, LOG_SIZE, LOG_T, LOG_U, LOG_X, MAX_SIZE, simulate_closed_loop
 from .termination import REASONS, termination_limits
 
 
@@ -113,16 +114,16 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
     bias = np.asarray(scenario.actuator_bias, dtype=float)
     code, steps, x, u, phase, maxima, log = simulate_closed_loop(
         scenario.initial_vector(decision), np.zeros(M.U_SIZE), scenario.dt_s, n_steps, 1, params, gnc,
-        *vehicle.kernel_tables(), gnc_table_ids(vehicle.bank), scenario.limits(), log_every if trajectory else n_steps + 1,
-        bias)
+        vehicle.bundle, scenario.limits(), log_every if trajectory else n_steps + 1, bias)
     df = None
     if trajectory:
         rows = []
         env, loads, fc = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FC_SIZE)
+        point = new_aero_point()
         for rec in log:
-            t, xs, us, cmd = rec[0], rec[1:15], rec[15:24], rec[24:]
+            t, xs, us, cmd = rec[LOG_T], rec[LOG_X:LOG_U], rec[LOG_U:LOG_CMD], rec[LOG_CMD:LOG_SIZE]
             M.environment_kernel(xs, params, env)
-            M.vehicle_loads(xs, us + bias, env, params, *vehicle.kernel_tables(), loads)
+            M.vehicle_loads(xs, us + bias, env, params, vehicle.bundle, point, loads)
             flight_condition(t, xs, env, loads, params, fc)
             row = trajectory_row(t, xs, fc, us + bias, params[M.P_MU])
             row["phase"] = C.PHASE_NAMES[int(cmd[C.C_PHASE])]
@@ -136,22 +137,25 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
 
 
 @njit(parallel=True, cache=True)
-def _batch(x0s, gncs, params_all, dt, n_steps, meta, axes, limits, values, aero_tid, prop_tid, mass_table, gtid,
-           term, bias):
+def _batch(x0s, gncs, params_all, dt, n_steps, veh, term, bias):
     n = x0s.shape[0]
     codes = np.zeros(n, dtype=np.int64)
     steps = np.zeros(n, dtype=np.int64)
     finals = np.empty_like(x0s)
-    maxima = np.empty((n, 3))
+    maxima = np.empty((n, MAX_SIZE))
     for i in prange(n):
         code, st, x, u, phase, mx, log = simulate_closed_loop(
-            x0s[i], np.zeros(M.U_SIZE), dt, n_steps, 1, params_all[i], gncs[i], meta, axes, limits, values, aero_tid,
-            prop_tid, mass_table, gtid, term, n_steps + 1, bias)
+            x0s[i], np.zeros(M.U_SIZE), dt, n_steps, 1, params_all[i], gncs[i], veh, term, n_steps + 1, bias)
         codes[i] = code
         steps[i] = st
         finals[i] = x
         maxima[i] = mx
     return codes, steps, finals, maxima
+
+
+#: ascents handed to a thread at a time: ascents differ in length by 100x (a failure after 30 s against an
+#: ascent to orbit after 2600 s), so the batch is scheduled dynamically, one ascent at a time
+BATCH_CHUNK_SIZE = 1
 
 
 def evaluate_batch(decisions, scenario: AscentScenario, vehicle, lateral=False) -> list[AscentResult]:
@@ -167,7 +171,7 @@ def evaluate_batch(decisions, scenario: AscentScenario, vehicle, lateral=False) 
     gncs = np.array([d.gnc(scenario.settings) for d in decisions])
     params_all = np.array([vehicle.params(scenario.initial_conditions(d).earth_rotation_angle()) for d in decisions])
     n_steps = int(round(scenario.duration_s / scenario.dt_s))
-    codes, steps, finals, maxima = _batch(x0s, gncs, params_all, scenario.dt_s, n_steps, *vehicle.kernel_tables(),
-                                          gnc_table_ids(vehicle.bank), scenario.limits(),
-                                          np.asarray(scenario.actuator_bias, dtype=float))
+    with numba.parallel_chunksize(BATCH_CHUNK_SIZE):
+        codes, steps, finals, maxima = _batch(x0s, gncs, params_all, scenario.dt_s, n_steps, vehicle.bundle,
+                                              scenario.limits(), np.asarray(scenario.actuator_bias, dtype=float))
     return [_result(d, scenario, codes[i], steps[i], finals[i], maxima[i]) for i, d in enumerate(decisions)]

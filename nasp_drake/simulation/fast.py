@@ -1,73 +1,109 @@
 """The fast path: the plant kernels in one compiled classical RK4 loop.
 
 Same kernels, same order as the Drake Diagram (environment from the stage state, then the plant
-derivative with the held actuators), same termination kernel after each step. The closed-loop
-version adds the guidance, trim and control kernels at each step start (issue 6); this module
-holds the shared RK4 step and the open-loop propagation used by the coast and glide scenarios.
+derivative with the held actuators), same termination kernel after each step; the closed loop
+runs the G&C chain (gnc.chain.gnc_update) at each update instant. The vehicle is one bundle
+(vehicle.bundle.VehicleBundle) and all scratch is allocated once per run (:class:`StepScratch`,
+chain.Evaluation): the per-step kernels allocate nothing.
+
+Log rows (``LOG_*`` layout): time, state (model.X_*), held actuator commands (model.U_*), G&C
+commands (config.C_*).
 """
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from ..gnc import config as C
-from ..gnc.chain import gnc_update, phase_for
+from ..gnc.chain import gnc_update, new_evaluation, phase_for
+from ..vehicle import bundle as V
 from ..vehicle import model as M
 from .termination import RUNNING, termination_code
 
+# log row layout
+LOG_T = 0
+LOG_X = 1
+LOG_U = LOG_X + M.X_SIZE
+LOG_CMD = LOG_U + M.U_SIZE
+LOG_SIZE = LOG_CMD + C.C_SIZE
+#: open-loop log rows: time and state
+OPEN_LOOP_LOG_SIZE = LOG_U
+
+# maxima vector layout
+MAX_DYNAMIC_PRESSURE, MAX_HEAT_FLUX, MAX_AXIAL_LOAD, MAX_SIZE = range(4)
+
+
+class StepScratch(NamedTuple):
+    """Work arrays of the RK4 step (allocated once per run)."""
+
+    k: np.ndarray  # (4, X_SIZE) stage derivatives
+    xs: np.ndarray  # (X_SIZE) stage state
+    env: np.ndarray  # (E_SIZE)
+    loads: np.ndarray  # (L_SIZE)
+    point: V.AeroPoint
+
 
 @njit(cache=True)
-def state_derivative(x, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, out):
+def new_step_scratch():
+    return StepScratch(np.zeros((4, M.X_SIZE)), np.zeros(M.X_SIZE), np.zeros(M.E_SIZE), np.zeros(M.L_SIZE),
+                       V.new_aero_point_kernel())
+
+
+@njit(cache=True)
+def state_derivative(x, u, params, veh, env, point, loads, out):
     """f(x, u): environment kernel at x, then the plant derivative (the Diagram's order)."""
     M.environment_kernel(x, params, env)
-    M.plant_derivatives(x, u, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, loads, out)
+    M.plant_derivatives(x, u, env, params, veh, point, loads, out)
 
 
 @njit(cache=True)
-def rk4_step(x, u, dt, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, work, x_new):
-    """One classical RK4 step of the plant with the actuators u held; work is a (5, 14) scratch array."""
-    k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
+def rk4_step(x, u, dt, params, veh, work, x_new):
+    """One classical RK4 step of the plant with the actuators u held (work: a StepScratch)."""
+    k1, k2, k3, k4, xs = work.k[0], work.k[1], work.k[2], work.k[3], work.xs
+    env, point, loads = work.env, work.point, work.loads
     n = x.shape[0]
-    state_derivative(x, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, k1)
+    state_derivative(x, u, params, veh, env, point, loads, k1)
     for i in range(n):
         xs[i] = x[i] + 0.5 * dt * k1[i]
-    state_derivative(xs, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, k2)
+    state_derivative(xs, u, params, veh, env, point, loads, k2)
     for i in range(n):
         xs[i] = x[i] + 0.5 * dt * k2[i]
-    state_derivative(xs, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, k3)
+    state_derivative(xs, u, params, veh, env, point, loads, k3)
     for i in range(n):
         xs[i] = x[i] + dt * k3[i]
-    state_derivative(xs, u, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, k4)
+    state_derivative(xs, u, params, veh, env, point, loads, k4)
     for i in range(n):
         x_new[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)
-def propagate_open_loop(x0, u, dt, n_steps, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table,
-                        termination_limits, log_every):
+def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log_every):
     """Propagate with constant actuators; returns (code, steps, final state, log[t, x...]) (log every N steps)."""
     x = x0.copy()
     x_new = np.empty_like(x)
+    work = new_step_scratch()
     env = np.empty(M.E_SIZE)
     loads = np.empty(M.L_SIZE)
-    work = np.empty((5, x.shape[0]))
+    point = V.new_aero_point_kernel()
     n_log = n_steps // log_every + 2
-    log = np.empty((n_log, 1 + x.shape[0]))
-    log[0, 0] = 0.0
-    log[0, 1:] = x
+    log = np.empty((n_log, OPEN_LOOP_LOG_SIZE))
+    log[0, LOG_T] = 0.0
+    log[0, LOG_X:LOG_U] = x
     k_log = 1
     code = RUNNING
     steps = 0
     for i in range(n_steps):
-        rk4_step(x, u, dt, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, work, x_new)
+        rk4_step(x, u, dt, params, veh, work, x_new)
         x[:] = x_new
         steps += 1
         t = steps * dt
         M.environment_kernel(x, params, env)
-        M.vehicle_loads(x, u, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, loads)
+        M.vehicle_loads(x, u, env, params, veh, point, loads)
         code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
         if code != RUNNING or steps % log_every == 0:
-            log[k_log, 0] = t
-            log[k_log, 1:] = x
+            log[k_log, LOG_T] = t
+            log[k_log, LOG_X:LOG_U] = x
             k_log += 1
         if code != RUNNING:
             break
@@ -75,26 +111,33 @@ def propagate_open_loop(x0, u, dt, n_steps, params, meta, axes, limits, values, 
 
 
 @njit(cache=True)
-def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, meta, axes, limits, values, aero_tid,
-                         prop_tid, mass_table, gtid, termination_limits, log_every, actuator_bias):
+def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
+                         actuator_bias):
     """Closed-loop ascent: at each update instant the G&C chain (gnc.chain.gnc_update), then RK4 steps.
 
     The plant sees the held commands plus ``actuator_bias`` (9; sensitivity studies), the G&C its
-    own commands. Returns (code, steps, x, u, phase, maxima[q, heat flux, |axial load|], log) with
-    log rows [t, x(14), u(9, commanded), cmd(C_SIZE)] every ``log_every`` steps and at the end.
+    own commands. Returns (code, steps, x, u, phase, maxima (MAX_*), log) with log rows (LOG_*)
+    every ``log_every`` steps and at the end.
+
+    Evaluation reuse: without actuator bias the post-step evaluation (environment, loads and table
+    point at the new state and the held commands, needed for the termination check) is the first
+    evaluation of the next G&C instant, which then only adds the flight state.
     """
     x = x0.copy()
     u = u0.copy()
     u_applied = u + actuator_bias
+    unbiased = True
+    for k in range(actuator_bias.shape[0]):
+        if actuator_bias[k] != 0.0:
+            unbiased = False
     u_new = np.empty_like(u)
     x_new = np.empty_like(x)
-    env = np.empty(M.E_SIZE)
-    loads = np.empty(M.L_SIZE)
-    work = np.empty((5, x.shape[0]))
+    work = new_step_scratch()
+    ev = new_evaluation()
+    env, loads, point = ev.env, ev.loads, ev.point
     cmd = np.zeros(C.C_SIZE)
-    width = 1 + x.shape[0] + u.shape[0] + C.C_SIZE
-    log = np.empty((n_steps // log_every + 2, width))
-    maxima = np.zeros(3)
+    log = np.empty((n_steps // log_every + 2, LOG_SIZE))
+    maxima = np.zeros(MAX_SIZE)
     phase = C.PHASE_ASCENT
     code = RUNNING
     steps = 0
@@ -102,26 +145,27 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, met
     t = 0.0
     for i in range(n_steps):
         if i % steps_per_update == 0:
-            M.environment_kernel(x, params, env)
+            # ev holds the post-step evaluation at (x, u_applied): the instant's own when u_applied == u
+            evaluated = unbiased and i > 0
+            if not evaluated:
+                M.environment_kernel(x, params, env)
             phase = phase_for(phase, env[M.E_ALTITUDE], gnc)
-            gnc_update(t, x, u, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid, mass_table, gtid,
-                       u_new, cmd)
+            gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
             u[:] = u_new
             for k in range(u.shape[0]):
                 u_applied[k] = u[k] + actuator_bias[k]
         if i == 0:
             _log_row(log, k_log, t, x, u, cmd)
             k_log += 1
-        rk4_step(x, u_applied, dt, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, env, loads, work,
-                 x_new)
+        rk4_step(x, u_applied, dt, params, veh, work, x_new)
         x[:] = x_new
         steps += 1
         t = steps * dt
         M.environment_kernel(x, params, env)
-        M.vehicle_loads(x, u_applied, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, loads)
-        maxima[0] = max(maxima[0], loads[M.L_DYNAMIC_PRESSURE])
-        maxima[1] = max(maxima[1], loads[M.L_HEAT_FLUX])
-        maxima[2] = max(maxima[2], abs(loads[M.L_AXIAL_LOAD]))
+        M.vehicle_loads(x, u_applied, env, params, veh, point, loads)
+        maxima[MAX_DYNAMIC_PRESSURE] = max(maxima[MAX_DYNAMIC_PRESSURE], loads[M.L_DYNAMIC_PRESSURE])
+        maxima[MAX_HEAT_FLUX] = max(maxima[MAX_HEAT_FLUX], loads[M.L_HEAT_FLUX])
+        maxima[MAX_AXIAL_LOAD] = max(maxima[MAX_AXIAL_LOAD], abs(loads[M.L_AXIAL_LOAD]))
         code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
         if code != RUNNING or steps % log_every == 0:
             _log_row(log, k_log, t, x, u, cmd)
@@ -133,8 +177,7 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, met
 
 @njit(cache=True)
 def _log_row(log, k, t, x, u, cmd):
-    log[k, 0] = t
-    n, m = x.shape[0], u.shape[0]
-    log[k, 1:1 + n] = x
-    log[k, 1 + n:1 + n + m] = u
-    log[k, 1 + n + m:] = cmd
+    log[k, LOG_T] = t
+    log[k, LOG_X:LOG_U] = x
+    log[k, LOG_U:LOG_CMD] = u
+    log[k, LOG_CMD:LOG_SIZE] = cmd

@@ -25,7 +25,11 @@ side force is kept here (it is the same lever arm).
 import numpy as np
 from numba import njit
 
-from .tables import bank_lookup, table_ids
+from .bundle import (B_CD, B_CL, B_CM, B_CM_Q, B_CN_BETA, B_CN_P, B_CN_R, B_CROLL_BETA, B_CROLL_P, B_CROLL_R,
+                     B_CY_BETA, CA_CD, CA_CL, CA_CM, S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, SC_CD, SC_CL, SC_CM,
+                     SC_CN, SC_CROLL, SC_CY, basic_value, canard_value, point_locate, point_locate_canard,
+                     surface_value)
+from .tables import table_ids
 
 # indices into the table-id vector ``tid`` (see aero_table_ids)
 (K_CD_BASIC, K_CL_BASIC, K_CM_BASIC, K_CY_BETA, K_CL_BETA, K_CN_BETA, K_CL_P, K_CL_R, K_CM_Q, K_CN_P, K_CN_R,
@@ -47,6 +51,8 @@ CANARD_MACH_LIMIT = 0.9
 
 # coefficient vector layout
 C_D, C_Y, C_L, C_ROLL, C_PITCH, C_YAW = range(6)
+#: where the coefficients sit in the loads vector (model.L_COEFF; model imports this module)
+L_COEFF_OFFSET = 28
 
 
 def aero_table_ids(bank) -> np.ndarray:
@@ -55,35 +61,83 @@ def aero_table_ids(bank) -> np.ndarray:
 
 
 @njit(cache=True)
-def aero_coefficients(meta, axes, limits, values, tid, mach, alpha, beta,
-                      elevon_left, elevon_right, rudder, canard, p_hat, q_hat, r_hat, out):
-    """Total coefficients [CD, CY, CL, Cl, Cm, Cn] into out (eq 4.21). Angles in rad; p_hat = p b / 2V etc."""
-    def lk(k, x0, x1, x2):
-        return bank_lookup(meta, axes, limits, values, tid[k], x0, x1, x2)
+def aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, p_hat, q_hat, r_hat):
+    """Eq 4.21 without the canard terms into point.partial (PS_* = C_* order); locates the point first.
 
-    cd = lk(K_CD_BASIC, mach, alpha, 0.0) + lk(K_CD_EL, mach, elevon_left, alpha) \
-        + lk(K_CD_ER, mach, elevon_right, alpha) + lk(K_CD_RU, mach, rudder, alpha)
-    cl = lk(K_CL_BASIC, mach, alpha, 0.0) + lk(K_CL_EL, mach, elevon_left, alpha) + lk(K_CL_ER, mach, elevon_right, alpha)
-    cm = lk(K_CM_BASIC, mach, alpha, 0.0) + lk(K_CM_EL, mach, elevon_left, alpha) \
-        + lk(K_CM_ER, mach, elevon_right, alpha) + lk(K_CM_RU, mach, rudder, alpha) + lk(K_CM_Q, mach, alpha, 0.0) * q_hat
+    Angles in rad; p_hat = p b / 2V etc. The sums are those of the per-table build-up, term by term.
+    """
+    point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder)
+    el, er, ru = S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER
+    cd = basic_value(veh, point, B_CD) + surface_value(veh, point, el, SC_CD) \
+        + surface_value(veh, point, er, SC_CD) + surface_value(veh, point, ru, SC_CD)
+    cl = basic_value(veh, point, B_CL) + surface_value(veh, point, el, SC_CL) + surface_value(veh, point, er, SC_CL)
+    cm = basic_value(veh, point, B_CM) + surface_value(veh, point, el, SC_CM) \
+        + surface_value(veh, point, er, SC_CM) + surface_value(veh, point, ru, SC_CM) \
+        + basic_value(veh, point, B_CM_Q) * q_hat
+    cy = basic_value(veh, point, B_CY_BETA) * beta + surface_value(veh, point, el, SC_CY) \
+        + surface_value(veh, point, er, SC_CY) + surface_value(veh, point, ru, SC_CY)
+    croll = basic_value(veh, point, B_CROLL_BETA) * beta + surface_value(veh, point, el, SC_CROLL) \
+        + surface_value(veh, point, er, SC_CROLL) + surface_value(veh, point, ru, SC_CROLL) \
+        + basic_value(veh, point, B_CROLL_P) * p_hat + basic_value(veh, point, B_CROLL_R) * r_hat
+    cyaw = basic_value(veh, point, B_CN_BETA) * beta + surface_value(veh, point, el, SC_CN) \
+        + surface_value(veh, point, er, SC_CN) + surface_value(veh, point, ru, SC_CN) \
+        + basic_value(veh, point, B_CN_P) * p_hat + basic_value(veh, point, B_CN_R) * r_hat
+    partial = point.partial
+    partial[C_D] = cd
+    partial[C_Y] = cy
+    partial[C_L] = cl
+    partial[C_ROLL] = croll
+    partial[C_PITCH] = cm
+    partial[C_YAW] = cyaw
+
+
+@njit(cache=True)
+def aero_total_coefficients(veh, point, mach, alpha, canard, loads):
+    """Partial sums plus the canard terms (M <= 0.9) into loads[L_COEFF + C_*] (eq 4.21)."""
+    partial = point.partial
+    cd, cl, cm = partial[C_D], partial[C_L], partial[C_PITCH]
     if mach <= CANARD_MACH_LIMIT:
-        cd += lk(K_CD_CA, mach, canard, alpha)
-        cl += lk(K_CL_CA, mach, canard, alpha)
-        cm += lk(K_CM_CA, mach, canard, alpha)
-    cy = lk(K_CY_BETA, mach, alpha, 0.0) * beta + lk(K_CY_EL, mach, elevon_left, alpha) \
-        + lk(K_CY_ER, mach, elevon_right, alpha) + lk(K_CY_RU, mach, rudder, alpha)
-    croll = lk(K_CL_BETA, mach, alpha, 0.0) * beta + lk(K_ROLL_EL, mach, elevon_left, alpha) \
-        + lk(K_ROLL_ER, mach, elevon_right, alpha) + lk(K_ROLL_RU, mach, rudder, alpha) \
-        + lk(K_CL_P, mach, alpha, 0.0) * p_hat + lk(K_CL_R, mach, alpha, 0.0) * r_hat
-    cyaw = lk(K_CN_BETA, mach, alpha, 0.0) * beta + lk(K_CN_EL, mach, elevon_left, alpha) \
-        + lk(K_CN_ER, mach, elevon_right, alpha) + lk(K_CN_RU, mach, rudder, alpha) \
-        + lk(K_CN_P, mach, alpha, 0.0) * p_hat + lk(K_CN_R, mach, alpha, 0.0) * r_hat
-    out[C_D] = cd
-    out[C_Y] = cy
-    out[C_L] = cl
-    out[C_ROLL] = croll
-    out[C_PITCH] = cm
-    out[C_YAW] = cyaw
+        point_locate_canard(veh, point, mach, canard, alpha)
+        cd += canard_value(veh, point, CA_CD)
+        cl += canard_value(veh, point, CA_CL)
+        cm += canard_value(veh, point, CA_CM)
+    loads[L_COEFF_OFFSET + C_D] = cd
+    loads[L_COEFF_OFFSET + C_Y] = partial[C_Y]
+    loads[L_COEFF_OFFSET + C_L] = cl
+    loads[L_COEFF_OFFSET + C_ROLL] = partial[C_ROLL]
+    loads[L_COEFF_OFFSET + C_PITCH] = cm
+    loads[L_COEFF_OFFSET + C_YAW] = partial[C_YAW]
+
+
+@njit(cache=True)
+def aero_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, canard, p_hat, q_hat, r_hat,
+                      out):
+    """Total coefficients [CD, CY, CL, Cl, Cm, Cn] into out[0:6] (eq 4.21). Angles in rad; p_hat = p b / 2V etc."""
+    aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, p_hat, q_hat, r_hat)
+    partial = point.partial
+    for k in range(6):
+        out[k] = partial[k]
+    if mach <= CANARD_MACH_LIMIT:
+        point_locate_canard(veh, point, mach, canard, alpha)
+        out[C_D] += canard_value(veh, point, CA_CD)
+        out[C_L] += canard_value(veh, point, CA_CL)
+        out[C_PITCH] += canard_value(veh, point, CA_CM)
+
+
+@njit(cache=True)
+def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg):
+    """:func:`aero_forces_moments` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
+    qs = dynamic_pressure * s_ref
+    fa0 = -cd * qs
+    fa1 = cy * qs
+    fa2 = -cl * qs
+    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
+    # C_B_A = C_A_B^T with C_A_B of eq 3.18
+    f0 = ca * cb * fa0 - ca * sb * fa1 - sa * fa2
+    f1 = sb * fa0 + cb * fa1
+    f2 = sa * cb * fa0 - sa * sb * fa1 + ca * fa2
+    # r_cg->mrc = [x_cg, 0, 0]:  r x F = [0, -x_cg F_z, x_cg F_y]
+    return f0, f1, f2, qs * b_ref * croll, qs * c_ref * cm - x_cg * f2, qs * b_ref * cn + x_cg * f1
 
 
 @njit(cache=True)

@@ -12,6 +12,7 @@ from ..environment.earth import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_MEAN, R
 from . import model as M
 from .aerodynamics import aero_table_ids
 from .propulsion import propulsion_table_ids
+from .bundle import build_bundle
 from .tables import DEFAULT_TABLE_DIR, TableBank, TableError, load_bank, load_mass_properties
 
 #: geometry rows (tables/geometry.csv ``name``) that the kernels need, in SI
@@ -51,6 +52,8 @@ class VehicleData:
     def __post_init__(self):
         self.aero_tid = aero_table_ids(self.bank)
         self.prop_tid = propulsion_table_ids(self.bank)
+        #: the fused tables every compiled kernel reads (vehicle.bundle.VehicleBundle), built once here
+        self.bundle = build_bundle(self.bank, self.mass_table)
 
     def params(self, earth_angle_at_t0: float = 0.0, mu=MU_EARTH, j2=J2_EARTH, r_j2=R_J2_REFERENCE,
                omega_earth=OMEGA_EARTH, r_earth=R_EARTH_MEAN) -> np.ndarray:
@@ -79,3 +82,22 @@ class VehicleData:
 def load_vehicle(table_dir: Path | str = DEFAULT_TABLE_DIR) -> VehicleData:
     """The winged-cone vehicle from the digitized TM-102610 tables in ``table_dir``."""
     return VehicleData(load_bank(table_dir), load_mass_properties(table_dir), load_geometry(table_dir))
+
+
+_PROCESS_CACHE: dict = {}
+
+
+def cached_vehicle(table_dir: Path | str = DEFAULT_TABLE_DIR) -> VehicleData:
+    """:func:`load_vehicle`, loaded once per process and table directory (the optimiser's copies share it).
+
+    The key includes the files' modification times, so an edited table directory is read again.
+    """
+    root = Path(table_dir).resolve()
+    stamp = tuple(sorted((p.name, p.stat().st_mtime_ns) for p in root.glob("*.csv"))) if root.is_dir() else ()
+    key = (str(root), stamp)
+    vehicle = _PROCESS_CACHE.get(key)
+    if vehicle is None:
+        vehicle = load_vehicle(root)
+        _PROCESS_CACHE.clear()
+        _PROCESS_CACHE[key] = vehicle
+    return vehicle

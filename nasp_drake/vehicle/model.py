@@ -30,12 +30,12 @@ import numpy as np
 from numba import njit
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
-from ..environment.gravity import gravity_acceleration_kernel
-from ..frames import cross3, matrix_from_quaternion, quaternion_derivative
-from .aerodynamics import aero_coefficients, aero_forces_moments, rcs_moments
+from ..environment.gravity import gravity_acceleration_xyz
+from .aerodynamics import (L_COEFF_OFFSET, C_D, C_L, C_PITCH, C_ROLL, C_Y, C_YAW, aero_forces_moments_scalar, aero_partial_coefficients,
+                           aero_total_coefficients)
+from .bundle import mass_properties
 from .heating import axial_load_factor, dynamic_pressure, stagnation_heat_flux
-from .propulsion import thrust_and_mass_flow, thrust_force_moment
-from .tables import mass_lookup
+from .propulsion import engine_thrust_and_mass_flow
 
 X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE = 0, 3, 6, 10, 13, 14
 (U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD, U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION,
@@ -61,6 +61,7 @@ LOAD_NAMES = (
     "CD", "CY", "CL", "Cl", "Cm", "Cn",
 )
 assert len(LOAD_NAMES) == L_SIZE
+assert L_COEFF == L_COEFF_OFFSET
 
 #: below this airspeed the aerodynamic angles and rate derivatives are not defined
 MIN_AIRSPEED = 1.0
@@ -69,7 +70,7 @@ MIN_AIRSPEED = 1.0
 @njit(cache=True)
 def environment_kernel(state, params, out):
     """US76 atmosphere and J2 gravity at the vehicle (altitude above the mean sphere, thesis 4.1.1)."""
-    x, y, z = state[0], state[1], state[2]
+    x, y, z = state[X_POSITION], state[X_POSITION + 1], state[X_POSITION + 2]
     altitude = math.sqrt(x * x + y * y + z * z) - params[P_R_EARTH]
     # the atmosphere is sampled inside its domain; leaving it is a termination condition
     h = min(max(altitude, ALTITUDE_MIN_M), ALTITUDE_MAX_M)
@@ -79,21 +80,42 @@ def environment_kernel(state, params, out):
     out[E_PRESSURE] = p
     out[E_DENSITY] = rho
     out[E_SPEED_OF_SOUND] = a
-    gravity_acceleration_kernel(x, y, z, params[P_MU], params[P_J2], params[P_R_J2], out[E_GRAVITY:E_GRAVITY + 3])
+    gx, gy, gz = gravity_acceleration_xyz(x, y, z, params[P_MU], params[P_J2], params[P_R_J2])
+    out[E_GRAVITY] = gx
+    out[E_GRAVITY + 1] = gy
+    out[E_GRAVITY + 2] = gz
 
 
 @njit(cache=True)
-def vehicle_loads(state, actuators, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, out):
-    """Aerodynamic, propulsive and RCS forces and moments and the flight loads (``L_*`` layout) into out."""
+def quaternion_matrix(q0, q1, q2, q3):
+    """C_I_B entries (row-major 9-tuple) of q = [w, x, y, z], the arithmetic of frames.matrix_from_quaternion."""
+    n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    w = q0 / n
+    x = q1 / n
+    y = q2 / n
+    z = q3 / n
+    return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@njit(cache=True)
+def aero_point_loads(state, actuators, env, params, veh, point, out):
+    """First half of :func:`vehicle_loads`: air data, mass properties, located table point, partial sums.
+
+    Everything that depends on the state and on the elevons and rudder only; the canard, engine,
+    thrust-vector and RCS terms follow in :func:`engine_canard_loads`.
+    """
     omega_e = params[P_OMEGA_EARTH]
-    c_i_b = matrix_from_quaternion(state[X_QUAT:X_QUAT + 4])
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = quaternion_matrix(
+        state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3])
     # air-relative velocity: inertial velocity minus the co-rotating atmosphere's, in body axes
-    va0 = state[3] + omega_e * state[1]
-    va1 = state[4] - omega_e * state[0]
-    va2 = state[5]
-    u = c_i_b[0, 0] * va0 + c_i_b[1, 0] * va1 + c_i_b[2, 0] * va2
-    v = c_i_b[0, 1] * va0 + c_i_b[1, 1] * va1 + c_i_b[2, 1] * va2
-    w = c_i_b[0, 2] * va0 + c_i_b[1, 2] * va1 + c_i_b[2, 2] * va2
+    va0 = state[X_VELOCITY] + omega_e * state[X_POSITION + 1]
+    va1 = state[X_VELOCITY + 1] - omega_e * state[X_POSITION]
+    va2 = state[X_VELOCITY + 2]
+    u = c00 * va0 + c10 * va1 + c20 * va2
+    v = c01 * va0 + c11 * va1 + c21 * va2
+    w = c02 * va0 + c12 * va1 + c22 * va2
     airspeed = math.sqrt(u * u + v * v + w * w)
     if airspeed > MIN_AIRSPEED:
         alpha = math.atan2(w, u)
@@ -104,69 +126,109 @@ def vehicle_loads(state, actuators, env, params, meta, axes, limits, values, aer
     rho = env[E_DENSITY]
     mach = airspeed / env[E_SPEED_OF_SOUND]
     qdyn = dynamic_pressure(rho, airspeed)
-    props = mass_lookup(mass_table, state[X_MASS])
-    x_cg = props[0]
+    x_cg, ixx, iyy, izz = mass_properties(veh.mass_table, state[X_MASS])
 
     # body rate relative to the atmosphere: omega_B - C_B_I [0, 0, omega_E]
-    p_rel = state[10] - c_i_b[2, 0] * omega_e
-    q_rel = state[11] - c_i_b[2, 1] * omega_e
-    r_rel = state[12] - c_i_b[2, 2] * omega_e
+    p_rel = state[X_RATE] - c20 * omega_e
+    q_rel = state[X_RATE + 1] - c21 * omega_e
+    r_rel = state[X_RATE + 2] - c22 * omega_e
     v_ref = max(airspeed, MIN_AIRSPEED)
-    b_ref, c_ref, s_ref = params[P_B_REF], params[P_C_REF], params[P_S_REF]
-    coeff = out[L_COEFF:L_COEFF + 6]
-    aero_coefficients(meta, axes, limits, values, aero_tid, mach, alpha, beta,
-                      actuators[U_ELEVON_LEFT], actuators[U_ELEVON_RIGHT], actuators[U_RUDDER], actuators[U_CANARD],
-                      p_rel * b_ref / (2.0 * v_ref), q_rel * c_ref / (2.0 * v_ref), r_rel * b_ref / (2.0 * v_ref), coeff)
-    aero_forces_moments(coeff, qdyn, alpha, beta, s_ref, b_ref, c_ref, x_cg,
-                        out[L_F_AERO:L_F_AERO + 3], out[L_M_AERO:L_M_AERO + 3])
-    thrust, mass_flow = thrust_and_mass_flow(meta, axes, limits, values, prop_tid, mach, qdyn,
-                                             actuators[U_EQUIVALENCE_RATIO])
-    thrust_force_moment(thrust, actuators[U_THRUST_ELEVATION], x_cg, params[P_COT_AFT_OF_MRC],
-                        out[L_F_THRUST:L_F_THRUST + 3], out[L_M_THRUST:L_M_THRUST + 3])
-    rcs_moments(actuators[U_RCS_X:U_RCS_X + 3], qdyn, s_ref, b_ref, c_ref, out[L_M_RCS:L_M_RCS + 3])
-
+    b_ref, c_ref = params[P_B_REF], params[P_C_REF]
+    aero_partial_coefficients(veh, point, mach, alpha, beta, actuators[U_ELEVON_LEFT], actuators[U_ELEVON_RIGHT],
+                              actuators[U_RUDDER], p_rel * b_ref / (2.0 * v_ref), q_rel * c_ref / (2.0 * v_ref),
+                              r_rel * b_ref / (2.0 * v_ref))
     out[L_ALPHA] = alpha
     out[L_BETA] = beta
     out[L_AIRSPEED] = airspeed
     out[L_MACH] = mach
     out[L_DYNAMIC_PRESSURE] = qdyn
     out[L_HEAT_FLUX] = stagnation_heat_flux(rho, airspeed, params[P_NOSE_RADIUS])
+    out[L_X_CG] = x_cg
+    out[L_IXX] = ixx
+    out[L_IYY] = iyy
+    out[L_IZZ] = izz
+
+
+@njit(cache=True)
+def engine_canard_loads(state, actuators, params, veh, point, out):
+    """Second half of :func:`vehicle_loads`: canard terms, forces and moments, thrust, RCS, axial load.
+
+    Reads the air data in ``out`` and the partial sums in ``point`` left by :func:`aero_point_loads`
+    at the same state, elevons and rudder (the G&C chain calls it alone after changing only the
+    equivalence ratio, the thrust elevation or the canard).
+    """
+    alpha, beta, mach, qdyn, x_cg = out[L_ALPHA], out[L_BETA], out[L_MACH], out[L_DYNAMIC_PRESSURE], out[L_X_CG]
+    s_ref, b_ref, c_ref = params[P_S_REF], params[P_B_REF], params[P_C_REF]
+    aero_total_coefficients(veh, point, mach, alpha, actuators[U_CANARD], out)
+    fx, fy, fz, mx, my, mz = aero_forces_moments_scalar(out[L_COEFF + C_D], out[L_COEFF + C_Y], out[L_COEFF + C_L],
+                                                        out[L_COEFF + C_ROLL], out[L_COEFF + C_PITCH],
+                                                        out[L_COEFF + C_YAW], qdyn, alpha, beta, s_ref, b_ref, c_ref,
+                                                        x_cg)
+    out[L_F_AERO], out[L_F_AERO + 1], out[L_F_AERO + 2] = fx, fy, fz
+    out[L_M_AERO], out[L_M_AERO + 1], out[L_M_AERO + 2] = mx, my, mz
+    thrust, mass_flow = engine_thrust_and_mass_flow(veh, mach, qdyn, actuators[U_EQUIVALENCE_RATIO])
+    elevation = actuators[U_THRUST_ELEVATION]
+    # C_B_P of eq 3.17 and the moment of eq 4.24 (thrust_force_moment's arithmetic)
+    tfx = thrust * np.cos(elevation)
+    tfy = 0.0
+    tfz = -thrust * np.sin(elevation)
+    lever = x_cg - params[P_COT_AFT_OF_MRC]
+    out[L_F_THRUST], out[L_F_THRUST + 1], out[L_F_THRUST + 2] = tfx, tfy, tfz
+    out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = 0.0, -lever * tfz, lever * tfy
+    # eq 6.47 (rcs_moments' arithmetic)
+    qs = qdyn * s_ref
+    out[L_M_RCS] = qs * b_ref * actuators[U_RCS_X]
+    out[L_M_RCS + 1] = qs * c_ref * actuators[U_RCS_Y]
+    out[L_M_RCS + 2] = qs * b_ref * actuators[U_RCS_Z]
     out[L_AXIAL_LOAD] = axial_load_factor(out[L_F_AERO] + out[L_F_THRUST], state[X_MASS])
     out[L_THRUST] = thrust
     out[L_MASS_FLOW] = mass_flow
-    out[L_X_CG] = x_cg
-    out[L_IXX] = props[1]
-    out[L_IYY] = props[2]
-    out[L_IZZ] = props[3]
+
+
+@njit(cache=True)
+def vehicle_loads(state, actuators, env, params, veh, point, out):
+    """Aerodynamic, propulsive and RCS forces and moments and the flight loads (``L_*`` layout) into out.
+
+    ``veh`` is the vehicle bundle (vehicle.bundle), ``point`` an AeroPoint scratch it fills.
+    """
+    aero_point_loads(state, actuators, env, params, veh, point, out)
+    engine_canard_loads(state, actuators, params, veh, point, out)
 
 
 @njit(cache=True)
 def rigid_body_derivatives(state, env, loads, out):
-    """State derivative (eqs 3.28, 3.32, 4.23) from precomputed loads and environment."""
+    """State derivative (eqs 3.28, 3.32, 4.23) from precomputed loads and environment (no temporaries)."""
     mass = state[X_MASS]
-    c_i_b = matrix_from_quaternion(state[X_QUAT:X_QUAT + 4])
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = quaternion_matrix(
+        state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3])
     f0 = loads[L_F_AERO] + loads[L_F_THRUST]
     f1 = loads[L_F_AERO + 1] + loads[L_F_THRUST + 1]
     f2 = loads[L_F_AERO + 2] + loads[L_F_THRUST + 2]
     for k in range(3):
         out[X_POSITION + k] = state[X_VELOCITY + k]
-        out[X_VELOCITY + k] = (c_i_b[k, 0] * f0 + c_i_b[k, 1] * f1 + c_i_b[k, 2] * f2) / mass + env[E_GRAVITY + k]
-    qd = quaternion_derivative(state[X_QUAT:X_QUAT + 4], state[X_RATE:X_RATE + 3])
-    for k in range(4):
-        out[X_QUAT + k] = qd[k]
-    omega = state[X_RATE:X_RATE + 3]
-    inertia = np.array([loads[L_IXX], loads[L_IYY], loads[L_IZZ]])
-    h = inertia * omega
-    gyro = cross3(omega, h)
-    for k in range(3):
-        moment = loads[L_M_AERO + k] + loads[L_M_THRUST + k] + loads[L_M_RCS + k]
-        out[X_RATE + k] = (moment - gyro[k]) / inertia[k]
+    out[X_VELOCITY] = (c00 * f0 + c01 * f1 + c02 * f2) / mass + env[E_GRAVITY]
+    out[X_VELOCITY + 1] = (c10 * f0 + c11 * f1 + c12 * f2) / mass + env[E_GRAVITY + 1]
+    out[X_VELOCITY + 2] = (c20 * f0 + c21 * f1 + c22 * f2) / mass + env[E_GRAVITY + 2]
+    # quaternion kinematics (frames.quaternion_derivative's arithmetic)
+    w, x, y, z = state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3]
+    p, q, r = state[X_RATE], state[X_RATE + 1], state[X_RATE + 2]
+    out[X_QUAT] = 0.5 * (-x * p - y * q - z * r)
+    out[X_QUAT + 1] = 0.5 * (w * p + y * r - z * q)
+    out[X_QUAT + 2] = 0.5 * (w * q + z * p - x * r)
+    out[X_QUAT + 3] = 0.5 * (w * r + x * q - y * p)
+    ixx, iyy, izz = loads[L_IXX], loads[L_IYY], loads[L_IZZ]
+    h0, h1, h2 = ixx * p, iyy * q, izz * r
+    g0 = q * h2 - r * h1
+    g1 = r * h0 - p * h2
+    g2 = p * h1 - q * h0
+    out[X_RATE] = (loads[L_M_AERO] + loads[L_M_THRUST] + loads[L_M_RCS] - g0) / ixx
+    out[X_RATE + 1] = (loads[L_M_AERO + 1] + loads[L_M_THRUST + 1] + loads[L_M_RCS + 1] - g1) / iyy
+    out[X_RATE + 2] = (loads[L_M_AERO + 2] + loads[L_M_THRUST + 2] + loads[L_M_RCS + 2] - g2) / izz
     out[X_MASS] = -loads[L_MASS_FLOW]
 
 
 @njit(cache=True)
-def plant_derivatives(state, actuators, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table,
-                      loads, out):
+def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
     """Loads into ``loads``, then the 14-state derivative into ``out``."""
-    vehicle_loads(state, actuators, env, params, meta, axes, limits, values, aero_tid, prop_tid, mass_table, loads)
+    vehicle_loads(state, actuators, env, params, veh, point, loads)
     rigid_body_derivatives(state, env, loads, out)

@@ -15,7 +15,8 @@ import numpy as np
 from numba import njit
 
 from ..environment.earth import G0
-from .tables import bank_lookup, table_ids
+from .bundle import EN_CT, engine_value, isp_value
+from .tables import table_ids
 
 K_CT, K_ISP, K_DCT_DPHI = range(3)
 PROPULSION_TABLES = ("CT", "Isp", "dCT/dequivalence_ratio")
@@ -26,16 +27,19 @@ def propulsion_table_ids(bank) -> np.ndarray:
 
 
 @njit(cache=True)
-def thrust_and_mass_flow(meta, axes, limits, values, tid, mach, dynamic_pressure, equivalence_ratio):
-    """(thrust [N], fuel mass flow [kg/s]) from C_T and Isp (eqs 4.22-4.23)."""
-    ct = bank_lookup(meta, axes, limits, values, tid[K_CT], mach, dynamic_pressure, equivalence_ratio)
+def engine_thrust_and_mass_flow(veh, mach, dynamic_pressure, equivalence_ratio):
+    """(thrust [N], fuel mass flow [kg/s]) from C_T and Isp of the vehicle bundle (eqs 4.22-4.23)."""
+    ct = engine_value(veh, EN_CT, mach, dynamic_pressure, equivalence_ratio)
     thrust = ct * dynamic_pressure
     if equivalence_ratio <= 0.0 or thrust <= 0.0:
         return thrust, 0.0
-    isp = bank_lookup(meta, axes, limits, values, tid[K_ISP], mach, dynamic_pressure, equivalence_ratio)
+    isp = isp_value(veh, mach, dynamic_pressure, equivalence_ratio)
     if isp <= 0.0:
         return thrust, 0.0
     return thrust, thrust / (isp * G0)
+
+
+thrust_and_mass_flow = engine_thrust_and_mass_flow
 
 
 @njit(cache=True)
