@@ -5,7 +5,6 @@ import numpy as np
 from nasp_drake.decision import launch_heading, nominal_decision
 from nasp_drake.flight_state import InitialConditions, initial_state
 from nasp_drake.gnc import config as C
-from nasp_drake.gnc.chain import gnc_table_ids
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.diagram import build_ascent_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
@@ -30,8 +29,7 @@ def test_diagram_and_fast_path_fly_the_same_closed_loop_ascent():
                                     probe=d.probe, logger=d.log_row, log_every=50)
         result = sim.run(20.0)
         code, steps, x, u, phase, maxima, log = fast.simulate_closed_loop(
-            x0, np.zeros(9), 0.1, 200, 1, params, gnc, *VEHICLE.kernel_tables(), gnc_table_ids(VEHICLE.bank),
-            termination_limits(), 50, np.zeros(9))
+            x0, np.zeros(9), 0.1, 200, 1, params, gnc, VEHICLE.bundle, termination_limits(), 50, np.zeros(9))
         assert result.steps == steps
         scale = np.maximum(np.abs(result.state), 1.0)
         assert np.max(np.abs(x - result.state) / scale) < 1e-9

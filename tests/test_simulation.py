@@ -19,6 +19,7 @@ from nasp_drake.simulation.diagram import build_open_loop_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.simulation.termination import termination_limits
 from nasp_drake.vehicle import model as M
+from nasp_drake.vehicle.bundle import new_aero_point
 from synthetic import synthetic_vehicle
 
 VEHICLE = synthetic_vehicle()
@@ -34,15 +35,15 @@ def orbit_state(altitude, inclination_deg=45.0, rates=(0.0, 0.0, 0.0), mass=6000
 
 
 def propagate(x0, duration, dt=0.1, u=NEUTRAL, log_every=1):
-    code, steps, x, log = fast.propagate_open_loop(x0, u, dt, int(round(duration / dt)), PARAMS, *VEHICLE.kernel_tables(),
-                                                   NO_LIMITS, log_every)
+    code, steps, x, log = fast.propagate_open_loop(x0, u, dt, int(round(duration / dt)), PARAMS, VEHICLE.bundle, NO_LIMITS,
+                                                   log_every)
     return x, log
 
 
 def non_conservative_acceleration(x):
     env, loads = np.empty(M.E_SIZE), np.empty(M.L_SIZE)
     M.environment_kernel(x, PARAMS, env)
-    M.vehicle_loads(x, NEUTRAL, env, PARAMS, *VEHICLE.kernel_tables(), loads)
+    M.vehicle_loads(x, NEUTRAL, env, PARAMS, VEHICLE.bundle, new_aero_point(), loads)
     from nasp_drake.frames import matrix_from_quaternion
     f_b = loads[M.L_F_AERO:M.L_F_AERO + 3] + loads[M.L_F_THRUST:M.L_F_THRUST + 3]
     return matrix_from_quaternion(x[6:10]) @ f_b / x[M.X_MASS]

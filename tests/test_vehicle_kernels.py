@@ -7,10 +7,14 @@ from nasp_drake.environment.earth import G0
 from nasp_drake.vehicle import aerodynamics as A
 from nasp_drake.vehicle import heating as H
 from nasp_drake.vehicle import propulsion as P
+from nasp_drake.vehicle.bundle import build_bundle, new_aero_point
 from nasp_drake.vehicle.tables import GridTable, TableBank
 from synthetic import synthetic_tables
 
 DEG = np.pi / 180
+
+
+MASS = np.array([[59968.0, 4.0, 1.0e6, 8.0e6, 8.3e6], [136079.0, 3.0, 1.6e6, 1.2e7, 1.25e7]])
 
 
 def synthetic_bank():
@@ -25,8 +29,7 @@ def bank():
 
 def coeffs(bank, mach, alpha, beta=0.0, el=0.0, er=0.0, ru=0.0, ca=0.0, p=0.0, q=0.0, r=0.0):
     out = np.zeros(6)
-    A.aero_coefficients(bank.meta, bank.axes, bank.limits, bank.values, A.aero_table_ids(bank),
-                        mach, alpha, beta, el, er, ru, ca, p, q, r, out)
+    A.aero_coefficients(build_bundle(bank, MASS), new_aero_point(), mach, alpha, beta, el, er, ru, ca, p, q, r, out)
     return out
 
 
@@ -99,13 +102,14 @@ def test_thrust_and_mass_flow_from_tables():
     phi = np.array([0.0, 1.0, 2.0])
     ct = np.einsum("i,j,k->ijk", np.ones(3), np.ones(2), phi) * 10.0  # m^2
     isp = np.full((3, 2, 3), 2000.0)
-    bank = TableBank.from_tables({"CT": GridTable("CT", ("mach", "dynamic_pressure", "equivalence_ratio"), [mach, q, phi], ct),
-                                  "Isp": GridTable("Isp", ("mach", "dynamic_pressure", "equivalence_ratio"), [mach, q, phi], isp)})
-    tid = P.propulsion_table_ids(bank)
-    thrust, mdot = P.thrust_and_mass_flow(bank.meta, bank.axes, bank.limits, bank.values, tid, 6.0, 40000.0, 1.5)
+    engine = {"CT": GridTable("CT", ("mach", "dynamic_pressure", "equivalence_ratio"), [mach, q, phi], ct),
+              "Isp": GridTable("Isp", ("mach", "dynamic_pressure", "equivalence_ratio"), [mach, q, phi], isp)}
+    bank = TableBank.from_tables({**synthetic_tables(), **engine})
+    veh = build_bundle(bank, MASS)
+    thrust, mdot = P.thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 1.5)
     assert thrust == pytest.approx(15.0 * 40000.0)
     assert mdot == pytest.approx(thrust / (2000.0 * G0))
-    assert P.thrust_and_mass_flow(bank.meta, bank.axes, bank.limits, bank.values, tid, 6.0, 40000.0, 0.0)[1] == 0.0
+    assert P.thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 0.0)[1] == 0.0
     assert bank.lookup("dCT/dequivalence_ratio", 6.0, 40000.0, 0.7) == pytest.approx(10.0)
 
 

@@ -216,7 +216,7 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
     vdot0, _, _ = trajectory_rates(f_v, f_gamma, f_chi, x[M.X_MASS], speed, fs[FS_FLIGHT_PATH_ANGLE],
                                    fs[FS_HEADING], fs[FS_RADIUS], fs[FS_LATITUDE], params[M.P_OMEGA_EARTH])
     phi0 = u_in[M.U_EQUIVALENCE_RATIO]
-    dct = V.engine_value(veh, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
+    dct = V.engine_value(veh, ev.point, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
     phi = throttle_indi(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS],
                         u_in[M.U_THRUST_ELEVATION], loads[M.L_ALPHA], gnc[C.G_PHI_MAX])
     # the axial load itself (body x, thrust along the vectored line): at a high angle of attack much

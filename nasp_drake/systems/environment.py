@@ -20,9 +20,9 @@ class EnvironmentSystem(LeafSystem):
         super().__init__()
         self._params = np.asarray(params, dtype=float).copy()
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
+        self._out = np.empty(M.E_SIZE)
         self.DeclareVectorOutputPort("environment", M.E_SIZE, self._calc_environment)
 
     def _calc_environment(self, context, output: BasicVector):
-        out = np.empty(M.E_SIZE)
-        M.environment_kernel(self._state_port.Eval(context), self._params, out)
-        output.SetFromVector(out)
+        M.environment_kernel(self._state_port.Eval(context), self._params, self._out)
+        output.SetFromVector(self._out)

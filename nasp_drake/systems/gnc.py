@@ -14,7 +14,8 @@ order of thesis Fig 7.5 (throttle, trim, alpha and bank, rates, surfaces). Only
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from ..gnc import chain
 from ..gnc import config as C
@@ -40,7 +41,8 @@ class PhaseManager(LeafSystem):
 
     def _phase(self, context):
         x = self._state_port.Eval(context)
-        altitude = np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2) - self._params[M.P_R_EARTH]
+        r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+        altitude = np.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2) - self._params[M.P_R_EARTH]
         stored = int(context.get_discrete_state(self._phase_state).get_value()[0])
         return chain.phase_for(stored, altitude, self._gnc)
 
@@ -58,35 +60,32 @@ class _GncStage(LeafSystem):
         super().__init__()
         self._params = np.asarray(params, dtype=float).copy()
         self._gnc = np.asarray(gnc, dtype=float).copy()
-        self._tables = vehicle.kernel_tables()
-        self._gtid = chain.gnc_table_ids(vehicle.bank)
+        self._bundle = vehicle.bundle
+        self._evaluation = chain.new_evaluation()
         self._state = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._phase = self.DeclareVectorInputPort("phase", 1)
         self._u_in = self.DeclareVectorInputPort("actuators_in", M.U_SIZE)
         self._cmd_in = self.DeclareVectorInputPort("commands_in", C.C_SIZE)
+        # both outputs come from one kernel call per context change: a cache entry holds [u_out, cmd_out]
+        self._result = self.DeclareCacheEntry(
+            "stage result [actuators_out, commands_out]",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(M.U_SIZE + C.C_SIZE)), calc=self._calc_result),
+            {self.time_ticket(), self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort("actuators_out", M.U_SIZE, self._calc_actuators)
         self.DeclareVectorOutputPort("commands_out", C.C_SIZE, self._calc_commands)
 
-    def _run(self, context):
-        # both outputs come from one kernel call: memoise on the exact inputs of the instant
-        t = context.get_time()
-        x, u_in, cmd_in = self._state.Eval(context), self._u_in.Eval(context), self._cmd_in.Eval(context)
-        phase = int(self._phase.Eval(context)[0])
-        key = (t, phase, x.tobytes(), u_in.tobytes(), cmd_in.tobytes())
-        if getattr(self, "_memo_key", None) == key:
-            return self._memo
-        u_out = np.empty(M.U_SIZE)
-        cmd_out = np.empty(C.C_SIZE)
-        type(self)._kernel(t, x, u_in, cmd_in, phase, self._params, self._gnc, *self._tables, self._gtid, u_out,
-                           cmd_out)
-        self._memo_key, self._memo = key, (u_out, cmd_out)
-        return self._memo
+    def _calc_result(self, context, value):
+        out = np.empty(M.U_SIZE + C.C_SIZE)
+        type(self)._kernel(context.get_time(), self._state.Eval(context), self._u_in.Eval(context),
+                           self._cmd_in.Eval(context), int(self._phase.Eval(context)[0]), self._params, self._gnc,
+                           self._bundle, self._evaluation, out[:M.U_SIZE], out[M.U_SIZE:])
+        value.set_value(out)
 
     def _calc_actuators(self, context, output: BasicVector):
-        output.SetFromVector(self._run(context)[0])
+        output.SetFromVector(self._result.Eval(context)[:M.U_SIZE])
 
     def _calc_commands(self, context, output: BasicVector):
-        output.SetFromVector(self._run(context)[1])
+        output.SetFromVector(self._result.Eval(context)[M.U_SIZE:])
 
 
 class ThrottleGuidance(_GncStage):

@@ -1,10 +1,11 @@
 """VehiclePlant: the 6-DoF winged-cone vehicle as a Drake LeafSystem over the model kernels."""
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, ContinuousStateIndex, LeafSystem
 
 from ..flight_state import FS_SIZE, flight_state_kernel
 from ..vehicle import model as M
+from ..vehicle.bundle import new_aero_point
 from ..vehicle.data import VehicleData
 
 # flight-condition vector: the flight_state FS_* layout followed by these
@@ -14,7 +15,8 @@ FC_MACH, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_AXIAL_ACCELERATION, FC_SIZE = FS_
 def flight_condition(time, state, env, loads, params, out):
     """Flight-condition vector (FS_* then FC_*) from the state and the loads of the same instant."""
     angle = params[M.P_EARTH_ANGLE_AT_T0] + params[M.P_OMEGA_EARTH] * time
-    flight_state_kernel(state[0:3], state[3:6], state[6:10], angle, params[M.P_OMEGA_EARTH], out)
+    flight_state_kernel(state[M.X_POSITION:M.X_POSITION + 3], state[M.X_VELOCITY:M.X_VELOCITY + 3],
+                        state[M.X_QUAT:M.X_QUAT + 4], angle, params[M.P_OMEGA_EARTH], out)
     out[FC_MACH] = loads[M.L_MACH]
     out[FC_DYNAMIC_PRESSURE] = loads[M.L_DYNAMIC_PRESSURE]
     out[FC_HEAT_FLUX] = loads[M.L_HEAT_FLUX]
@@ -43,41 +45,38 @@ class VehiclePlant(LeafSystem):
         super().__init__()
         self._vehicle = vehicle
         self._params = np.asarray(params, dtype=float).copy()
-        self._tables = vehicle.kernel_tables()
+        self._bundle = vehicle.bundle
+        # scratch of the kernels (one call per evaluation, nothing allocated per call but the outputs)
+        self._point = new_aero_point()
+        self._loads_scratch = np.empty(M.L_SIZE)
+        self._xdot = np.empty(M.X_SIZE)
+        self._fc = np.empty(FC_SIZE)
         self.DeclareContinuousState(M.X_SIZE)
         self._actuator_port = self.DeclareVectorInputPort("actuators", M.U_SIZE)
         self._environment_port = self.DeclareVectorInputPort("environment", M.E_SIZE)
-        self.DeclareVectorOutputPort("state", M.X_SIZE, self._calc_state,
-                                     prerequisites_of_calc={self.xc_ticket()})
+        # the state port is Drake's own (no Python call per evaluation)
+        self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
+        self._loads_port = self.DeclareVectorOutputPort("loads", M.L_SIZE, self._calc_loads)
         self.DeclareVectorOutputPort("flight_condition", FC_SIZE, self._calc_flight_condition)
-        self.DeclareVectorOutputPort("loads", M.L_SIZE, self._calc_loads)
 
     @property
     def params(self):
         return self._params
 
-    def _loads(self, context):
-        loads = np.empty(M.L_SIZE)
-        M.vehicle_loads(context.get_continuous_state_vector().CopyToVector(), self._actuator_port.Eval(context),
-                        self._environment_port.Eval(context), self._params, *self._tables, loads)
-        return loads
-
     def DoCalcTimeDerivatives(self, context, derivatives):
-        x = context.get_continuous_state_vector().CopyToVector()
-        loads = np.empty(M.L_SIZE)
-        xdot = np.empty(M.X_SIZE)
-        M.plant_derivatives(x, self._actuator_port.Eval(context), self._environment_port.Eval(context),
-                            self._params, *self._tables, loads, xdot)
-        derivatives.get_mutable_vector().SetFromVector(xdot)
-
-    def _calc_state(self, context, output: BasicVector):
-        output.SetFromVector(context.get_continuous_state_vector().CopyToVector())
+        M.plant_derivatives(context.get_continuous_state_vector().CopyToVector(), self._actuator_port.Eval(context),
+                            self._environment_port.Eval(context), self._params, self._bundle, self._point,
+                            self._loads_scratch, self._xdot)
+        derivatives.get_mutable_vector().SetFromVector(self._xdot)
 
     def _calc_loads(self, context, output: BasicVector):
-        output.SetFromVector(self._loads(context))
+        M.vehicle_loads(context.get_continuous_state_vector().CopyToVector(), self._actuator_port.Eval(context),
+                        self._environment_port.Eval(context), self._params, self._bundle, self._point,
+                        self._loads_scratch)
+        output.SetFromVector(self._loads_scratch)
 
     def _calc_flight_condition(self, context, output: BasicVector):
-        out = np.empty(FC_SIZE)
+        # the loads come from the (cached) loads port: one evaluation serves both outputs
         flight_condition(context.get_time(), context.get_continuous_state_vector().CopyToVector(),
-                         self._environment_port.Eval(context), self._loads(context), self._params, out)
-        output.SetFromVector(out)
+                         self._environment_port.Eval(context), self._loads_port.Eval(context), self._params, self._fc)
+        output.SetFromVector(self._fc)

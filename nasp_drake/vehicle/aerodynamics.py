@@ -143,19 +143,11 @@ def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alph
 @njit(cache=True)
 def aero_forces_moments(coefficients, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg, force_B, moment_B):
     """Body-axis force [N] (eq 4.16 rotated by C_B_A) and moment about the c.g. [N m] (eqs 4.18-4.20)."""
-    qs = dynamic_pressure * s_ref
-    fa0 = -coefficients[C_D] * qs
-    fa1 = coefficients[C_Y] * qs
-    fa2 = -coefficients[C_L] * qs
-    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
-    # C_B_A = C_A_B^T with C_A_B of eq 3.18
-    force_B[0] = ca * cb * fa0 - ca * sb * fa1 - sa * fa2
-    force_B[1] = sb * fa0 + cb * fa1
-    force_B[2] = sa * cb * fa0 - sa * sb * fa1 + ca * fa2
-    # r_cg->mrc = [x_cg, 0, 0]:  r x F = [0, -x_cg F_z, x_cg F_y]
-    moment_B[0] = qs * b_ref * coefficients[C_ROLL]
-    moment_B[1] = qs * c_ref * coefficients[C_PITCH] - x_cg * force_B[2]
-    moment_B[2] = qs * b_ref * coefficients[C_YAW] + x_cg * force_B[1]
+    f0, f1, f2, m0, m1, m2 = aero_forces_moments_scalar(
+        coefficients[C_D], coefficients[C_Y], coefficients[C_L], coefficients[C_ROLL], coefficients[C_PITCH],
+        coefficients[C_YAW], dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg)
+    force_B[0], force_B[1], force_B[2] = f0, f1, f2
+    moment_B[0], moment_B[1], moment_B[2] = m0, m1, m2
 
 
 @njit(cache=True)

@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .tables import AXIS_RULES, CLAMP, TableError, derivative_name, locate
+from .tables import AXIS_RULES, CLAMP, TableError, locate, locate_hinted
 
 # ------------------------------------------------------------------ slots of the fused tables
 (B_CD, B_CL, B_CM, B_CY_BETA, B_CROLL_BETA, B_CN_BETA, B_CROLL_P, B_CROLL_R, B_CM_Q, B_CN_P, B_CN_R,
@@ -64,7 +64,7 @@ _PHI_MODE = AXIS_RULES["equivalence_ratio"][2]
 # ------------------------------------------------------------------ aero point (evaluation scratch)
 #: located coordinates of an evaluation (AeroPoint.index / weight / coord)
 (AP_MACH, AP_ALPHA, AP_ELEVON_LEFT, AP_ELEVON_RIGHT, AP_RUDDER, AP_CANARD_MACH, AP_CANARD_DELTA, AP_CANARD_ALPHA,
- AP_SIZE) = range(9)
+ AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = range(15)
 #: partial coefficient sums before the canard terms, and the non-dimensional rates (AeroPoint.partial)
 (PS_CD, PS_CY, PS_CL, PS_CROLL, PS_CM, PS_CN, PS_SIZE) = range(7)
 
@@ -163,18 +163,18 @@ def build_bundle(bank, mass_table) -> VehicleBundle:
 # ------------------------------------------------------------------ kernels
 
 @njit(cache=True)
-def locate_mach(grid, mach):
-    return locate(grid, mach, _MACH_MODE, 0.0, 0.0)
+def locate_mach(grid, mach, hint=-1):
+    return locate_hinted(grid, mach, _MACH_MODE, 0.0, 0.0, hint)
 
 
 @njit(cache=True)
-def locate_alpha(grid, alpha):
-    return locate(grid, alpha, _ALPHA_MODE, _ALPHA_LO, _ALPHA_HI)
+def locate_alpha(grid, alpha, hint=-1):
+    return locate_hinted(grid, alpha, _ALPHA_MODE, _ALPHA_LO, _ALPHA_HI, hint)
 
 
 @njit(cache=True)
-def locate_clamped(grid, x):
-    return locate(grid, x, CLAMP, 0.0, 0.0)
+def locate_clamped(grid, x, hint=-1):
+    return locate_hinted(grid, x, CLAMP, 0.0, 0.0, hint)
 
 
 @njit(cache=True)
@@ -213,15 +213,16 @@ def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
 def point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder):
     """Locate the shared Mach, alpha and the three surface deflections (5 interval searches)."""
     index, weight, coord = point.index, point.weight, point.coord
-    i, t = locate_mach(veh.mach, mach)
+    # the last evaluation's intervals are tried first (a step moves little); the result is the search's
+    i, t = locate_mach(veh.mach, mach, index[AP_MACH])
     index[AP_MACH], weight[AP_MACH], coord[AP_MACH] = i, t, mach
-    i, t = locate_alpha(veh.alpha, alpha)
+    i, t = locate_alpha(veh.alpha, alpha, index[AP_ALPHA])
     index[AP_ALPHA], weight[AP_ALPHA], coord[AP_ALPHA] = i, t, alpha
-    i, t = locate_clamped(veh.delta, elevon_left)
+    i, t = locate_clamped(veh.delta, elevon_left, index[AP_ELEVON_LEFT])
     index[AP_ELEVON_LEFT], weight[AP_ELEVON_LEFT], coord[AP_ELEVON_LEFT] = i, t, elevon_left
-    i, t = locate_clamped(veh.delta, elevon_right)
+    i, t = locate_clamped(veh.delta, elevon_right, index[AP_ELEVON_RIGHT])
     index[AP_ELEVON_RIGHT], weight[AP_ELEVON_RIGHT], coord[AP_ELEVON_RIGHT] = i, t, elevon_right
-    i, t = locate_clamped(veh.delta, rudder)
+    i, t = locate_clamped(veh.delta, rudder, index[AP_RUDDER])
     index[AP_RUDDER], weight[AP_RUDDER], coord[AP_RUDDER] = i, t, rudder
 
 
@@ -230,13 +231,13 @@ def point_locate_canard(veh, point, mach, canard, alpha):
     """Locate the canard table's coordinates (its own grids), unless already located there."""
     index, weight, coord = point.index, point.weight, point.coord
     if coord[AP_CANARD_MACH] != mach:
-        i, t = locate_mach(veh.canard_mach, mach)
+        i, t = locate_mach(veh.canard_mach, mach, index[AP_CANARD_MACH])
         index[AP_CANARD_MACH], weight[AP_CANARD_MACH], coord[AP_CANARD_MACH] = i, t, mach
     if coord[AP_CANARD_DELTA] != canard:
-        i, t = locate_clamped(veh.canard_delta, canard)
+        i, t = locate_clamped(veh.canard_delta, canard, index[AP_CANARD_DELTA])
         index[AP_CANARD_DELTA], weight[AP_CANARD_DELTA], coord[AP_CANARD_DELTA] = i, t, canard
     if coord[AP_CANARD_ALPHA] != alpha:
-        i, t = locate_alpha(veh.canard_alpha, alpha)
+        i, t = locate_alpha(veh.canard_alpha, alpha, index[AP_CANARD_ALPHA])
         index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], coord[AP_CANARD_ALPHA] = i, t, alpha
 
 
@@ -262,8 +263,8 @@ def surface_value_at(veh, point, s, k, deflection):
     a = AP_ELEVON_LEFT + s
     if point.coord[a] == deflection:
         return surface_value(veh, point, s, k)
-    i, t = locate_clamped(veh.delta, deflection)
     index, weight = point.index, point.weight
+    i, t = locate_clamped(veh.delta, deflection, index[a])
     return surface_trilinear(veh.surface, s, index[AP_MACH], weight[AP_MACH], i, t,
                              index[AP_ALPHA], weight[AP_ALPHA], k)
 
@@ -277,20 +278,24 @@ def canard_value(veh, point, k):
 
 
 @njit(cache=True)
-def engine_value(veh, k, mach, dynamic_pressure, equivalence_ratio):
-    """Engine slot k (EN_*: C_T [m^2] or dC_T/dphi) at (M, q, phi)."""
-    i0, t0 = locate_mach(veh.engine_mach, mach)
-    i1, t1 = locate_clamped(veh.engine_q, dynamic_pressure)
-    i2, t2 = locate_clamped(veh.engine_phi, equivalence_ratio)
+def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
+    """Engine slot k (EN_*: C_T [m^2] or dC_T/dphi) at (M, q, phi); point keeps the intervals as hints."""
+    index = point.index
+    i0, t0 = locate_mach(veh.engine_mach, mach, index[AP_ENGINE_MACH])
+    i1, t1 = locate_clamped(veh.engine_q, dynamic_pressure, index[AP_ENGINE_Q])
+    i2, t2 = locate_clamped(veh.engine_phi, equivalence_ratio, index[AP_ENGINE_PHI])
+    index[AP_ENGINE_MACH], index[AP_ENGINE_Q], index[AP_ENGINE_PHI] = i0, i1, i2
     return trilinear(veh.engine, i0, t0, i1, t1, i2, t2, k)
 
 
 @njit(cache=True)
-def isp_value(veh, mach, dynamic_pressure, equivalence_ratio):
-    """Specific impulse [s] at (M, q, phi)."""
-    i0, t0 = locate_mach(veh.isp_mach, mach)
-    i1, t1 = locate_clamped(veh.isp_q, dynamic_pressure)
-    i2, t2 = locate_clamped(veh.isp_phi, equivalence_ratio)
+def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
+    """Specific impulse [s] at (M, q, phi); point keeps the intervals as hints."""
+    index = point.index
+    i0, t0 = locate_mach(veh.isp_mach, mach, index[AP_ISP_MACH])
+    i1, t1 = locate_clamped(veh.isp_q, dynamic_pressure, index[AP_ISP_Q])
+    i2, t2 = locate_clamped(veh.isp_phi, equivalence_ratio, index[AP_ISP_PHI])
+    index[AP_ISP_MACH], index[AP_ISP_Q], index[AP_ISP_PHI] = i0, i1, i2
     tab = veh.isp
     v00 = (1.0 - t2) * tab[i0, i1, i2] + t2 * tab[i0, i1, i2 + 1]
     v01 = (1.0 - t2) * tab[i0, i1 + 1, i2] + t2 * tab[i0, i1 + 1, i2 + 1]

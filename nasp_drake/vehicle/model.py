@@ -35,7 +35,7 @@ from .aerodynamics import (L_COEFF_OFFSET, C_D, C_L, C_PITCH, C_ROLL, C_Y, C_YAW
                            aero_total_coefficients)
 from .bundle import mass_properties
 from .heating import axial_load_factor, dynamic_pressure, stagnation_heat_flux
-from .propulsion import engine_thrust_and_mass_flow
+from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_scalar
 
 X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE = 0, 3, 6, 10, 13, 14
 (U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD, U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION,
@@ -166,15 +166,11 @@ def engine_canard_loads(state, actuators, params, veh, point, out):
                                                         x_cg)
     out[L_F_AERO], out[L_F_AERO + 1], out[L_F_AERO + 2] = fx, fy, fz
     out[L_M_AERO], out[L_M_AERO + 1], out[L_M_AERO + 2] = mx, my, mz
-    thrust, mass_flow = engine_thrust_and_mass_flow(veh, mach, qdyn, actuators[U_EQUIVALENCE_RATIO])
-    elevation = actuators[U_THRUST_ELEVATION]
-    # C_B_P of eq 3.17 and the moment of eq 4.24 (thrust_force_moment's arithmetic)
-    tfx = thrust * np.cos(elevation)
-    tfy = 0.0
-    tfz = -thrust * np.sin(elevation)
-    lever = x_cg - params[P_COT_AFT_OF_MRC]
+    thrust, mass_flow = engine_thrust_and_mass_flow(veh, point, mach, qdyn, actuators[U_EQUIVALENCE_RATIO])
+    tfx, tfy, tfz, tmx, tmy, tmz = thrust_force_moment_scalar(thrust, actuators[U_THRUST_ELEVATION], x_cg,
+                                                              params[P_COT_AFT_OF_MRC])
     out[L_F_THRUST], out[L_F_THRUST + 1], out[L_F_THRUST + 2] = tfx, tfy, tfz
-    out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = 0.0, -lever * tfz, lever * tfy
+    out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = tmx, tmy, tmz
     # eq 6.47 (rcs_moments' arithmetic)
     qs = qdyn * s_ref
     out[L_M_RCS] = qs * b_ref * actuators[U_RCS_X]

@@ -27,13 +27,13 @@ def propulsion_table_ids(bank) -> np.ndarray:
 
 
 @njit(cache=True)
-def engine_thrust_and_mass_flow(veh, mach, dynamic_pressure, equivalence_ratio):
+def engine_thrust_and_mass_flow(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """(thrust [N], fuel mass flow [kg/s]) from C_T and Isp of the vehicle bundle (eqs 4.22-4.23)."""
-    ct = engine_value(veh, EN_CT, mach, dynamic_pressure, equivalence_ratio)
+    ct = engine_value(veh, point, EN_CT, mach, dynamic_pressure, equivalence_ratio)
     thrust = ct * dynamic_pressure
     if equivalence_ratio <= 0.0 or thrust <= 0.0:
         return thrust, 0.0
-    isp = isp_value(veh, mach, dynamic_pressure, equivalence_ratio)
+    isp = isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio)
     if isp <= 0.0:
         return thrust, 0.0
     return thrust, thrust / (isp * G0)
@@ -45,10 +45,16 @@ thrust_and_mass_flow = engine_thrust_and_mass_flow
 @njit(cache=True)
 def thrust_force_moment(thrust, elevation, x_cg, cot_aft_of_mrc, force_B, moment_B):
     """Body-axis thrust force [N] (C_B_P of eq 3.17) and its moment about the c.g. [N m] (eq 4.24)."""
-    force_B[0] = thrust * np.cos(elevation)
-    force_B[1] = 0.0
-    force_B[2] = -thrust * np.sin(elevation)
+    f0, f1, f2, m0, m1, m2 = thrust_force_moment_scalar(thrust, elevation, x_cg, cot_aft_of_mrc)
+    force_B[0], force_B[1], force_B[2] = f0, f1, f2
+    moment_B[0], moment_B[1], moment_B[2] = m0, m1, m2
+
+
+@njit(cache=True)
+def thrust_force_moment_scalar(thrust, elevation, x_cg, cot_aft_of_mrc):
+    """:func:`thrust_force_moment` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
+    f0 = thrust * np.cos(elevation)
+    f1 = 0.0
+    f2 = -thrust * np.sin(elevation)
     lever = x_cg - cot_aft_of_mrc  # x of the centre of thrust relative to the c.g. (x forward)
-    moment_B[0] = 0.0
-    moment_B[1] = -lever * force_B[2]
-    moment_B[2] = lever * force_B[1]
+    return f0, f1, f2, 0.0, -lever * f2, lever * f1

@@ -130,6 +130,46 @@ def locate_in(axes, offset, n, x, mode, lower_limit, upper_limit):
     return lo, (x - g0) / (axes[offset + lo + 1] - g0)
 
 
+@njit(cache=True)
+def locate_hinted(grid, x, mode, lower_limit, upper_limit, hint):
+    """:func:`locate` that tries the interval ``hint`` before the binary search (same result, fewer branches).
+
+    Inside the grid the search finds the one interval with grid[i] <= x < grid[i + 1]; when ``hint``
+    is that interval it is returned directly. ``hint`` < 0 or out of range: plain search.
+    """
+    n = grid.shape[0]
+    if n == 1:
+        return 0, 0.0
+    if mode == LINEAR_LIMITED:
+        if x < lower_limit:
+            x = lower_limit
+        elif x > upper_limit:
+            x = upper_limit
+    first = grid[0]
+    last = grid[n - 1]
+    if x <= first:
+        if mode == LINEAR_LIMITED:
+            return 0, (x - first) / (grid[1] - first)
+        return 0, 0.0
+    if x >= last:
+        if mode == LINEAR_LIMITED or mode == LINEAR_ABOVE:
+            return n - 2, (x - grid[n - 2]) / (last - grid[n - 2])
+        return n - 2, 1.0
+    if 0 <= hint <= n - 2 and grid[hint] <= x < grid[hint + 1]:
+        lo = hint
+    else:
+        lo = 0
+        hi = n - 1
+        while hi - lo > 1:
+            mid = (lo + hi) >> 1
+            if grid[mid] <= x:
+                lo = mid
+            else:
+                hi = mid
+    g0 = grid[lo]
+    return lo, (x - g0) / (grid[lo + 1] - g0)
+
+
 # meta layout per table: [ndim, value_offset, (axis_offset, axis_length, mode) * 3]
 META_WIDTH = 11
 
