@@ -1,20 +1,27 @@
-"""Speed benchmarks (printed numbers, not tests).
+"""Speed benchmarks on the example ascent (printed numbers, not tests).
 
-    python -m nasp_drake.benchmarks [--batch 300] [--skip-drake]
+    python -m nasp_drake.benchmarks [--json] [--batch 64] [--repeats 5] [--skip-drake] [--quiet]
 
-Prints, for a decision vector that flies to orbit (examples/, or the centre of thesis Table 8.13):
-- the Drake path: wall time per simulated 100 s of open-loop flight, and for a full
-  closed-loop ascent;
-- the fast path: first call (including numba compilation or cache load) and warm time per ascent,
-  and the ratio of the Drake path to it;
-- ascents per second for a batch on all cores (numba prange);
-- the ratio of the fast path to a bare RK4 loop that makes the same number of table lookups and
-  computes no physics (how close the fast path is to the memory-bound limit).
+Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km):
+
+- ``fast_s_per_ascent``: the fast path (one core), minimum of ``--repeats`` warm runs;
+- ``drake_s_per_ascent``: the same ascent through the Drake Diagram and our RK4 simulator;
+- ``batch_ascents_per_s``: a batch of ``--batch`` ascents (the example with jittered gamma nodes, so
+  the lengths differ) on all cores, and the ratio to the same batch on one thread;
+- ``bare_lookup_s_per_ascent``: the floor, a bare RK4 loop over the same number of steps that makes
+  only the fused table lookups a step needs (5 model evaluations: 5 x 5 interval searches, 28
+  aerodynamic and 2 engine lookups each, plus the G&C chain's re-evaluations and 15 derivative
+  lookups) and no physics; ``fast_over_floor`` is the ratio;
+- ``steps``, ``cores``, ``load_average`` (1-minute, before and after), and per-step microseconds.
+
+Wall-clock numbers on a shared machine depend on its load: the load average is reported with them.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import os
 import sys
 import time
@@ -22,114 +29,197 @@ import time
 import numpy as np
 from numba import njit
 
-from .vehicle.tables import bank_lookup
+from .vehicle import aerodynamics as A
+from .vehicle import bundle as V
 
 
 @njit(cache=True)
-def bare_rk4_with_lookups(x0, n_steps, lookups_per_step, dt, meta, axes, limits, values, n_tables):
-    """RK4 of a trivial 14-state system doing ``lookups_per_step`` table lookups per step and no physics."""
+def bare_rk4_with_lookups(x0, n_steps, dt, veh, point):
+    """RK4 of a trivial 14-state system making the fused lookups of a closed-loop step and no physics."""
     x = x0.copy()
     acc = 0.0
-    per_stage = lookups_per_step // 4
     for i in range(n_steps):
-        for stage in range(4):
-            for k in range(per_stage):
-                acc += bank_lookup(meta, axes, limits, values, k % n_tables, 1.0 + (i % 200) * 0.1,
-                                   0.01 * (k % 7), 0.001 * stage)
+        mach = 0.5 + 20.0 * i / n_steps
+        alpha = 0.02 + 0.01 * ((i % 50) / 50.0)
+        phi = 0.5 + 0.3 * ((i % 70) / 70.0)
+        q = 20000.0 + 50000.0 * ((i % 90) / 90.0)
+        # 4 RK4 stages and the post-step evaluation: full model lookups
+        for stage in range(5):
+            m = mach + 1e-4 * stage
+            A.aero_partial_coefficients(veh, point, m, alpha, 0.001, 0.01, 0.012, 0.001, 1e-4, 1e-4, 1e-4)
+            acc += point.partial[A.C_D]
+            if m <= A.CANARD_MACH_LIMIT:
+                V.point_locate_canard(veh, point, m, 0.01, alpha)
+                acc += V.canard_value(veh, point, V.CA_CD) + V.canard_value(veh, point, V.CA_CL) \
+                    + V.canard_value(veh, point, V.CA_CM)
+            acc += V.engine_value(veh, point, V.EN_CT, m, q, phi) + V.isp_value(veh, point, m, q, phi)
             for j in range(x.shape[0]):
-                x[j] += dt * 0.25 * (1e-9 * acc - 1e-6 * x[j])
+                x[j] += dt * 0.2 * (1e-12 * acc - 1e-6 * x[j])
+        # G&C: two engine/canard re-evaluations and the derivative lookups
+        for k in range(2):
+            acc += V.engine_value(veh, point, V.EN_CT, mach, q, phi + 0.01 * k) + V.isp_value(veh, point, mach, q, phi)
+        acc += V.engine_value(veh, point, V.EN_DCT_DPHI, mach, q, phi)
+        acc += V.basic_value(veh, point, V.B_CD) + V.basic_value(veh, point, V.B_CL) \
+            + V.basic_value(veh, point, V.B_CM) + V.basic_value(veh, point, V.B_DCL_DALPHA)
+        for s in range(3):
+            for k in range(V.SC_DCD_DDELTA, V.SC_SIZE):
+                acc += V.surface_value(veh, point, s, k)
     return x, acc
 
 
-def count_lookups_per_step():
-    """Table lookups per RK4 step of the closed loop, counted from the kernels' structure.
+def _example_decision():
+    from pathlib import Path
 
-    Each vehicle-model evaluation: 31 aerodynamic (28 above Mach 0.9), 2 engine; 4 per RK4 step
-    and 1 after the step (termination); the G&C chain: 5 model evaluations plus 1 (throttle) +
-    6 (trim) + 5 (alpha) + 11 (surfaces) derivative lookups.
-    """
-    model = 28 + 2
-    return 4 * model + model + 5 * model + 1 + 6 + 5 + 11
+    from .decision import Decision, nominal_decision
+    example = Path(__file__).resolve().parents[1] / "examples" / "decision_t0_0_reaches_orbit.json"
+    return Decision.from_json(example) if example.exists() else nominal_decision()
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m nasp_drake.benchmarks", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--batch", type=int, default=300, help="batch size for the all-cores figure (default 300)")
-    parser.add_argument("--skip-drake", action="store_true", help="skip the (slow) Drake-path ascent")
-    parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
-    parser.add_argument("--decision-vector", default=None,
-                        help="JSON decision vector (default: examples/decision_t0_0_reaches_orbit.json, a whole "
-                             "ascent to 120 km; else the centre of thesis Table 8.13)")
-    args = parser.parse_args(argv)
+def _jittered(decision, n, seed=7):
+    """n decisions around ``decision`` (gamma nodes +-10 %): ascents of different lengths, some failing."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        changes = {f"gamma_{k}_deg": getattr(decision, f"gamma_{k}_deg") * (1.0 + 0.1 * rng.uniform(-1, 1))
+                   for k in range(1, 7)}
+        out.append(dataclasses.replace(decision, **changes))
+    return out
 
-    from .decision import nominal_decision
-    from .simulation.diagram import build_ascent_diagram, build_open_loop_diagram
+
+def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dict:
+    import numba
+
+    from .simulation.diagram import build_ascent_diagram
     from .simulation.evaluate import AscentScenario, evaluate, evaluate_batch
     from .simulation.rk4 import FixedStepRK4Simulator
     from .vehicle import model as M
     from .vehicle.data import load_vehicle
     from .vehicle.tables import DEFAULT_TABLE_DIR
 
-    vehicle = load_vehicle(args.tables or DEFAULT_TABLE_DIR)
-    from pathlib import Path
-    from .decision import Decision
-    example = Path(__file__).resolve().parents[1] / "examples" / "decision_t0_0_reaches_orbit.json"
-    path = args.decision_vector or (example if example.exists() else None)
-    decision = Decision.from_json(path) if path else nominal_decision()
+    load_before = os.getloadavg()[0]
+    vehicle = load_vehicle(table_dir or DEFAULT_TABLE_DIR)
+    decision = _example_decision()
     scenario = AscentScenario()
-    print(f"machine: {os.cpu_count()} cores; numba threads: {__import__('numba').config.NUMBA_NUM_THREADS}")
+    out = {"cores": os.cpu_count(), "numba_threads": numba.config.NUMBA_NUM_THREADS}
 
+    say("fast path: first call (compilation or cache load) ...")
     t = time.perf_counter()
     first = evaluate(decision, scenario, vehicle)
-    t_first = time.perf_counter() - t
-    reps = 5
-    t = time.perf_counter()
-    for _ in range(reps):
-        warm = evaluate(decision, scenario, vehicle)
-    t_fast = (time.perf_counter() - t) / reps
-    steps = int(round(warm.time_s / scenario.dt_s))
-    print(f"fast path, nominal ascent: {warm.termination_reason} at t = {warm.time_s:.1f} s ({steps} steps), "
-          f"f1 = {warm.f1:.4f}, f2 = {warm.f2:.4f}, payload {warm.payload_kg:.0f} kg")
-    print(f"fast path: first call {t_first:.2f} s (compile or cache load + run), warm {t_fast * 1e3:.1f} ms per ascent "
-          f"({t_fast / max(steps, 1) * 1e6:.1f} us per step)")
-
-    params = vehicle.params(0.0)
-    x0 = scenario.initial_vector(decision)
-    open_loop = build_open_loop_diagram(vehicle, params, np.zeros(M.U_SIZE))
-    sim = FixedStepRK4Simulator(open_loop.diagram, open_loop.create_context(x0), dt=0.1)
-    sim.run(1.0)
-    t = time.perf_counter()
-    sim.run(100.0)
-    t_open = time.perf_counter() - t
-    print(f"Drake path, open-loop plant: {t_open:.2f} s per 100 s of simulated flight")
-
-    if not args.skip_drake:
-        from .simulation.termination import termination_limits
-        d = build_ascent_diagram(vehicle, vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle()),
-                                 decision.gnc())
-        sim = FixedStepRK4Simulator(d.diagram, d.create_context(x0, np.zeros(M.U_SIZE)), dt=0.1,
-                                    limits=termination_limits(), probe=d.probe)
+    out["fast_first_call_s"] = time.perf_counter() - t
+    steps = int(round(first.time_s / scenario.dt_s))
+    out["steps"] = steps
+    times = []
+    for k in range(repeats):
         t = time.perf_counter()
-        res = sim.run(scenario.duration_s)
-        t_drake = time.perf_counter() - t
-        print(f"Drake path, nominal ascent: {res.reason} at t = {res.time_s:.1f} s, {t_drake:.2f} s wall "
-              f"({t_drake / max(res.steps, 1) * 1e3:.2f} ms per step); Drake / fast = {t_drake / t_fast:.0f}")
+        warm = evaluate(decision, scenario, vehicle)
+        times.append(time.perf_counter() - t)
+        say(f"  fast path run {k + 1}/{repeats}: {times[-1]:.3f} s ({warm.termination_reason}, {steps} steps)")
+    out["fast_s_per_ascent"] = min(times)
+    out["fast_us_per_step"] = min(times) / steps * 1e6
 
-    batch = [decision] * args.batch
-    evaluate_batch(batch[:2], scenario, vehicle)
-    t = time.perf_counter()
-    evaluate_batch(batch, scenario, vehicle)
-    t_batch = time.perf_counter() - t
-    print(f"batch of {args.batch} on all cores: {t_batch:.2f} s, {args.batch / t_batch:.1f} ascents per second")
+    say("floor: bare RK4 loop with the step's fused lookups ...")
+    x0 = scenario.initial_vector(decision)
+    point = V.new_aero_point()
+    bare_rk4_with_lookups(x0, 10, 0.1, vehicle.bundle, point)
+    bare = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        bare_rk4_with_lookups(x0, steps, 0.1, vehicle.bundle, point)
+        bare.append(time.perf_counter() - t)
+    out["bare_lookup_s_per_ascent"] = min(bare)
+    out["fast_over_floor"] = out["fast_s_per_ascent"] / out["bare_lookup_s_per_ascent"]
+    say(f"  floor {min(bare):.3f} s per ascent; fast path / floor = {out['fast_over_floor']:.2f}")
 
-    n_lookups = count_lookups_per_step()
-    b = vehicle.bank
-    bare_rk4_with_lookups(x0, 10, n_lookups, 0.1, b.meta, b.axes, b.limits, b.values, len(b.ids))
+    if not skip_drake:
+        say("Drake path: the example ascent through the Diagram (one run; first builds and compiles) ...")
+        params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
+        d = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings))
+        warmup = FixedStepRK4Simulator(d.diagram, d.create_context(x0, np.zeros(M.U_SIZE)), dt=scenario.dt_s,
+                                       limits=scenario.limits(), probe=d.probe)
+        warmup.run(1.0)
+        sim = FixedStepRK4Simulator(d.diagram, d.create_context(x0, np.zeros(M.U_SIZE)), dt=scenario.dt_s,
+                                    limits=scenario.limits(), probe=d.probe)
+        progress_every = max(steps // 5, 1)
+
+        def progress(done, total):
+            if done % progress_every == 0:
+                say(f"  Drake path: {done} steps ...")
+
+        t = time.perf_counter()
+        res = sim.run(scenario.duration_s, progress=progress)
+        out["drake_s_per_ascent"] = time.perf_counter() - t
+        out["drake_us_per_step"] = out["drake_s_per_ascent"] / max(res.steps, 1) * 1e6
+        out["drake_matches_fast"] = bool(res.reason == warm.termination_reason and np.max(
+            np.abs(res.state - warm.final_state) / np.maximum(np.abs(res.state), 1.0)) < 1e-9)
+        say(f"  Drake path {out['drake_s_per_ascent']:.2f} s ({res.reason}); same final state as the fast path: "
+            f"{out['drake_matches_fast']}")
+    else:
+        out["drake_s_per_ascent"] = None
+
+    decisions = _jittered(decision, batch)
+    evaluate_batch(decisions[:2], scenario, vehicle)
+    threads = numba.get_num_threads()
+    say(f"batch of {batch} jittered ascents on {threads} threads ...")
     t = time.perf_counter()
-    bare_rk4_with_lookups(x0, steps, n_lookups, 0.1, b.meta, b.axes, b.limits, b.values, len(b.ids))
-    t_bare = time.perf_counter() - t
-    print(f"bare RK4 loop with {n_lookups} table lookups per step and no physics: {t_bare * 1e3:.1f} ms for "
-          f"{steps} steps; fast path / bare = {t_fast / t_bare:.2f}")
+    results = evaluate_batch(decisions, scenario, vehicle)
+    t_all = time.perf_counter() - t
+    say(f"  {t_all:.2f} s; the same batch on 1 thread ...")
+    numba.set_num_threads(1)
+    try:
+        t = time.perf_counter()
+        evaluate_batch(decisions, scenario, vehicle)
+        t_one = time.perf_counter() - t
+    finally:
+        numba.set_num_threads(threads)
+    out["batch_size"] = batch
+    out["batch_ascents_per_s"] = batch / t_all
+    out["batch_one_thread_ascents_per_s"] = batch / t_one
+    out["batch_speedup_all_cores_vs_one"] = t_one / t_all
+    out["batch_mean_steps"] = float(np.mean([r.time_s / scenario.dt_s for r in results]))
+    say(f"  {t_one:.2f} s on 1 thread: all cores / one = {out['batch_speedup_all_cores_vs_one']:.2f}")
+    out["campaign_450k_hours_projected"] = 450_000 / out["batch_ascents_per_s"] / 3600.0
+    out["load_average"] = [load_before, os.getloadavg()[0]]
+    return out
+
+
+def _table(result: dict) -> str:
+    rows = [
+        ("steps of the example ascent", f"{result['steps']}"),
+        ("fast path, s per ascent (min)", f"{result['fast_s_per_ascent']:.4f}  ({result['fast_us_per_step']:.2f} us/step)"),
+        ("floor (bare RK4 + fused lookups)", f"{result['bare_lookup_s_per_ascent']:.4f}  "
+                                             f"(fast / floor = {result['fast_over_floor']:.2f})"),
+        ("Drake path, s per ascent", "skipped" if result["drake_s_per_ascent"] is None else
+         f"{result['drake_s_per_ascent']:.2f}  ({result['drake_us_per_step']:.0f} us/step)"),
+        (f"batch of {result['batch_size']}, ascents per s", f"{result['batch_ascents_per_s']:.2f} all cores, "
+         f"{result['batch_one_thread_ascents_per_s']:.2f} one thread "
+         f"(x{result['batch_speedup_all_cores_vs_one']:.2f})"),
+        ("450,000-ascent campaign, projected", f"{result['campaign_450k_hours_projected']:.1f} h"),
+        ("cores / load average (1 min, before, after)", f"{result['cores']} / {result['load_average'][0]:.2f}, "
+                                                         f"{result['load_average'][1]:.2f}"),
+    ]
+    width = max(len(r[0]) for r in rows)
+    return "\n".join(f"{name:<{width}}  {value}" for name, value in rows)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m nasp_drake.benchmarks", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--json", action="store_true", help="print one JSON object (progress goes to stderr)")
+    parser.add_argument("--batch", type=int, default=64, help="batch size for the all-cores figure (default 64)")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats of the fast-path and floor timings (min)")
+    parser.add_argument("--skip-drake", action="store_true", help="skip the Drake-path ascent")
+    parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    args = parser.parse_args(argv)
+    if args.batch < 1 or args.repeats < 1:
+        parser.exit(2, "error: --batch and --repeats must be positive integers\n")
+    stream = sys.stderr if args.json else sys.stdout
+
+    def say(text):
+        if not args.quiet:
+            print(text, file=stream, flush=True)
+
+    result = run(batch=args.batch, repeats=args.repeats, skip_drake=args.skip_drake, table_dir=args.tables, say=say)
+    print(json.dumps(result) if args.json else _table(result))
     return 0
 
 

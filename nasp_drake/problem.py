@@ -86,8 +86,9 @@ class AscentProblem:
     @property
     def vehicle(self):
         if self._vehicle is None:
-            from .vehicle.data import load_vehicle
-            self._vehicle = load_vehicle(Path(self.table_dir))
+            # once per process: pygmo copies the problem (and drops the tables) at every evolve
+            from .vehicle.data import cached_vehicle
+            self._vehicle = cached_vehicle(Path(self.table_dir))
         return self._vehicle
 
     def decision(self, x) -> Decision:
