@@ -108,26 +108,32 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     out["fast_first_call_s"] = time.perf_counter() - t
     steps = int(round(first.time_s / scenario.dt_s))
     out["steps"] = steps
-    times = []
+    times, cpu = [], []
     for k in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         warm = evaluate(decision, scenario, vehicle)
         times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
         say(f"  fast path run {k + 1}/{repeats}: {times[-1]:.3f} s ({warm.termination_reason}, {steps} steps)")
     out["fast_s_per_ascent"] = min(times)
     out["fast_us_per_step"] = min(times) / steps * 1e6
+    # CPU time of this (single-threaded) process: less sensitive than the wall clock to other jobs' load
+    out["fast_cpu_s_per_ascent"] = min(cpu)
 
     say("floor: bare RK4 loop with the step's fused lookups ...")
     x0 = scenario.initial_vector(decision)
     point = V.new_aero_point()
     bare_rk4_with_lookups(x0, 10, 0.1, vehicle.bundle, point)
-    bare = []
+    bare, bare_cpu = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         bare_rk4_with_lookups(x0, steps, 0.1, vehicle.bundle, point)
         bare.append(time.perf_counter() - t)
+        bare_cpu.append(time.process_time() - c)
     out["bare_lookup_s_per_ascent"] = min(bare)
+    out["bare_lookup_cpu_s_per_ascent"] = min(bare_cpu)
     out["fast_over_floor"] = out["fast_s_per_ascent"] / out["bare_lookup_s_per_ascent"]
+    out["fast_over_floor_cpu"] = out["fast_cpu_s_per_ascent"] / out["bare_lookup_cpu_s_per_ascent"]
     say(f"  floor {min(bare):.3f} s per ascent; fast path / floor = {out['fast_over_floor']:.2f}")
 
     if not skip_drake:
@@ -145,9 +151,10 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
             if done % progress_every == 0:
                 say(f"  Drake path: {done} steps ...")
 
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         res = sim.run(scenario.duration_s, progress=progress)
         out["drake_s_per_ascent"] = time.perf_counter() - t
+        out["drake_cpu_s_per_ascent"] = time.process_time() - c
         out["drake_us_per_step"] = out["drake_s_per_ascent"] / max(res.steps, 1) * 1e6
         out["drake_matches_fast"] = bool(res.reason == warm.termination_reason and np.max(
             np.abs(res.state - warm.final_state) / np.maximum(np.abs(res.state), 1.0)) < 1e-9)
@@ -185,7 +192,8 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
 def _table(result: dict) -> str:
     rows = [
         ("steps of the example ascent", f"{result['steps']}"),
-        ("fast path, s per ascent (min)", f"{result['fast_s_per_ascent']:.4f}  ({result['fast_us_per_step']:.2f} us/step)"),
+        ("fast path, s per ascent (min)", f"{result['fast_s_per_ascent']:.4f}  ({result['fast_us_per_step']:.2f} us/step; "
+                                          f"CPU {result['fast_cpu_s_per_ascent']:.4f} s)"),
         ("floor (bare RK4 + fused lookups)", f"{result['bare_lookup_s_per_ascent']:.4f}  "
                                              f"(fast / floor = {result['fast_over_floor']:.2f})"),
         ("Drake path, s per ascent", "skipped" if result["drake_s_per_ascent"] is None else

@@ -34,7 +34,8 @@ def trajectory_row(t, state, flight_condition, actuators, mu) -> dict:
     """One trajectory row from the state, the flight-condition vector and the held actuators."""
     d = math.degrees
     fc = flight_condition
-    kep = cartesian_to_kepler_array(np.ascontiguousarray(state[0:3]), np.ascontiguousarray(state[3:6]), mu)
+    kep = cartesian_to_kepler_array(np.ascontiguousarray(state[M.X_POSITION:M.X_POSITION + 3]),
+                                    np.ascontiguousarray(state[M.X_VELOCITY:M.X_VELOCITY + 3]), mu)
     return {
         "t_s": t,
         "altitude_m": fc[FS_ALTITUDE],
