@@ -12,6 +12,7 @@ rotation angle: it is evaluated directly from the inertial position.
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .earth import J2_EARTH, MU_EARTH, R_J2_REFERENCE
 
@@ -38,7 +39,7 @@ def gravity_acceleration_kernel(x, y, z, mu, j2, r_ref, out):
     out[2] = gz
 
 
-@njit(cache=True)
+@register_jitable
 def gravity_acceleration_xyz(x, y, z, mu, j2, r_ref):
     """:func:`gravity_acceleration_kernel` as a tuple (gx, gy, gz) [m/s^2], for the allocation-free hot loop."""
     r2 = x * x + y * y + z * z

@@ -24,6 +24,7 @@ side force is kept here (it is the same lever arm).
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .bundle import (B_CD, B_CL, B_CM, B_CM_Q, B_CN_BETA, B_CN_P, B_CN_R, B_CROLL_BETA, B_CROLL_P, B_CROLL_R,
                      B_CY_BETA, CA_CD, CA_CL, CA_CM, S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, SC_CD, SC_CL, SC_CM,
@@ -124,7 +125,7 @@ def aero_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, 
         out[C_PITCH] += canard_value(veh, point, CA_CM)
 
 
-@njit(cache=True)
+@register_jitable
 def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg):
     """:func:`aero_forces_moments` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
     qs = dynamic_pressure * s_ref

@@ -27,8 +27,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
-from .tables import AXIS_RULES, CLAMP, TableError, locate, locate_hinted
+from .tables import AXIS_RULES, CLAMP, TableError, locate_hinted
 
 # ------------------------------------------------------------------ slots of the fused tables
 (B_CD, B_CL, B_CM, B_CY_BETA, B_CROLL_BETA, B_CN_BETA, B_CROLL_P, B_CROLL_R, B_CM_Q, B_CN_P, B_CN_R,
@@ -162,22 +163,22 @@ def build_bundle(bank, mass_table) -> VehicleBundle:
 
 # ------------------------------------------------------------------ kernels
 
-@njit(cache=True)
-def locate_mach(grid, mach, hint=-1):
+@register_jitable
+def locate_mach(grid, mach, hint):
     return locate_hinted(grid, mach, _MACH_MODE, 0.0, 0.0, hint)
 
 
-@njit(cache=True)
-def locate_alpha(grid, alpha, hint=-1):
+@register_jitable
+def locate_alpha(grid, alpha, hint):
     return locate_hinted(grid, alpha, _ALPHA_MODE, _ALPHA_LO, _ALPHA_HI, hint)
 
 
-@njit(cache=True)
-def locate_clamped(grid, x, hint=-1):
+@register_jitable
+def locate_clamped(grid, x, hint):
     return locate_hinted(grid, x, CLAMP, 0.0, 0.0, hint)
 
 
-@njit(cache=True)
+@register_jitable
 def bilinear(table, i0, t0, i1, t1, k):
     """table[i0.., i1.., k] interpolated as bank_lookup's 2-D case (inner axis first)."""
     lo = (1.0 - t1) * table[i0, i1, k] + t1 * table[i0, i1 + 1, k]
@@ -185,7 +186,7 @@ def bilinear(table, i0, t0, i1, t1, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@njit(cache=True)
+@register_jitable
 def trilinear(table, i0, t0, i1, t1, i2, t2, k):
     """table[i0.., i1.., i2.., k] interpolated as bank_lookup's 3-D case (inner axis first)."""
     v00 = (1.0 - t2) * table[i0, i1, i2, k] + t2 * table[i0, i1, i2 + 1, k]
@@ -197,7 +198,7 @@ def trilinear(table, i0, t0, i1, t1, i2, t2, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@njit(cache=True)
+@register_jitable
 def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
     """trilinear() on surface s of the [surface, mach, delta, alpha, slot] array."""
     v00 = (1.0 - t2) * surface[s, i0, i1, i2, k] + t2 * surface[s, i0, i1, i2 + 1, k]
@@ -209,7 +210,7 @@ def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@njit(cache=True)
+@register_jitable
 def point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder):
     """Locate the shared Mach, alpha and the three surface deflections (5 interval searches)."""
     index, weight, coord = point.index, point.weight, point.coord
@@ -226,7 +227,7 @@ def point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder):
     index[AP_RUDDER], weight[AP_RUDDER], coord[AP_RUDDER] = i, t, rudder
 
 
-@njit(cache=True)
+@register_jitable
 def point_locate_canard(veh, point, mach, canard, alpha):
     """Locate the canard table's coordinates (its own grids), unless already located there."""
     index, weight, coord = point.index, point.weight, point.coord
@@ -241,14 +242,14 @@ def point_locate_canard(veh, point, mach, canard, alpha):
         index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], coord[AP_CANARD_ALPHA] = i, t, alpha
 
 
-@njit(cache=True)
+@register_jitable
 def basic_value(veh, point, k):
     """Basic-table slot k (B_*) at the located (Mach, alpha)."""
     index, weight = point.index, point.weight
     return bilinear(veh.basic, index[AP_MACH], weight[AP_MACH], index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@njit(cache=True)
+@register_jitable
 def surface_value(veh, point, s, k):
     """Surface s (S_*), slot k (SC_*) at the located (Mach, its deflection, alpha)."""
     index, weight = point.index, point.weight
@@ -257,7 +258,7 @@ def surface_value(veh, point, s, k):
                              index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@njit(cache=True)
+@register_jitable
 def surface_value_at(veh, point, s, k, deflection):
     """:func:`surface_value` at ``deflection``: the located interval when the point was located there."""
     a = AP_ELEVON_LEFT + s
@@ -269,7 +270,7 @@ def surface_value_at(veh, point, s, k, deflection):
                              index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@njit(cache=True)
+@register_jitable
 def canard_value(veh, point, k):
     """Canard slot k (CA_*) at the point's located canard coordinates (see point_locate_canard)."""
     index, weight = point.index, point.weight
@@ -277,7 +278,7 @@ def canard_value(veh, point, k):
                      weight[AP_CANARD_DELTA], index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], k)
 
 
-@njit(cache=True)
+@register_jitable
 def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
     """Engine slot k (EN_*: C_T [m^2] or dC_T/dphi) at (M, q, phi); point keeps the intervals as hints."""
     index = point.index
@@ -288,7 +289,7 @@ def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
     return trilinear(veh.engine, i0, t0, i1, t1, i2, t2, k)
 
 
-@njit(cache=True)
+@register_jitable
 def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """Specific impulse [s] at (M, q, phi); point keeps the intervals as hints."""
     index = point.index
@@ -306,10 +307,10 @@ def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@njit(cache=True)
+@register_jitable
 def mass_properties(mass_table, mass):
     """(x_cg [m], Ixx, Iyy, Izz [kg m^2]) at ``mass`` (eq 7.2, clamped), as tables.mass_lookup without an array."""
-    i, t = locate(mass_table[:, 0], mass, CLAMP, 0.0, 0.0)
+    i, t = locate_hinted(mass_table[:, 0], mass, CLAMP, 0.0, 0.0, -1)
     return ((1.0 - t) * mass_table[i, 1] + t * mass_table[i + 1, 1],
             (1.0 - t) * mass_table[i, 2] + t * mass_table[i + 1, 2],
             (1.0 - t) * mass_table[i, 3] + t * mass_table[i + 1, 3],

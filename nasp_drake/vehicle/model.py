@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
@@ -86,7 +87,7 @@ def environment_kernel(state, params, out):
     out[E_GRAVITY + 2] = gz
 
 
-@njit(cache=True)
+@register_jitable
 def quaternion_matrix(q0, q1, q2, q3):
     """C_I_B entries (row-major 9-tuple) of q = [w, x, y, z], the arithmetic of frames.matrix_from_quaternion."""
     n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)

@@ -13,6 +13,7 @@ the c.g. x_cg aft of it, so r_cg->cot = [x_cg - cot_aft_of_mrc, 0, 0] and M = r 
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from ..environment.earth import G0
 from .bundle import EN_CT, engine_value, isp_value
@@ -50,7 +51,7 @@ def thrust_force_moment(thrust, elevation, x_cg, cot_aft_of_mrc, force_B, moment
     moment_B[0], moment_B[1], moment_B[2] = m0, m1, m2
 
 
-@njit(cache=True)
+@register_jitable
 def thrust_force_moment_scalar(thrust, elevation, x_cg, cot_aft_of_mrc):
     """:func:`thrust_force_moment` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
     f0 = thrust * np.cos(elevation)

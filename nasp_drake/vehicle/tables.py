@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 #: where the CSVs live: $NASP_DRAKE_TABLES, else the repository's tables/ folder
 DEFAULT_TABLE_DIR = Path(os.environ.get("NASP_DRAKE_TABLES", Path(__file__).resolve().parents[2] / "tables"))
@@ -130,7 +131,7 @@ def locate_in(axes, offset, n, x, mode, lower_limit, upper_limit):
     return lo, (x - g0) / (axes[offset + lo + 1] - g0)
 
 
-@njit(cache=True)
+@register_jitable
 def locate_hinted(grid, x, mode, lower_limit, upper_limit, hint):
     """:func:`locate` that tries the interval ``hint`` before the binary search (same result, fewer branches).
 
