@@ -65,7 +65,8 @@ def test_rates_sum_to_the_speed_derivatives(seed):
     u[M.U_THRUST_ELEVATION] = 10 * DEG
     env, loads, xdot = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(M.X_SIZE)
     M.environment_kernel(x, params, env)
-    M.plant_derivatives(x, u, env, params, *vehicle.kernel_tables(), loads, xdot)
+    from nasp_drake.vehicle.bundle import new_aero_point
+    M.plant_derivatives(x, u, env, params, vehicle.bundle, new_aero_point(), loads, xdot)
     assert loads[M.L_THRUST] > 0
     out = np.empty(B.B_SIZE)
     w = params[M.P_OMEGA_EARTH]
