@@ -27,6 +27,7 @@ from .attitude import (body_rate_command, indi_increment, limit_command, pull_up
 from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates, velocity_virtual_control,
                        wrap_angle)
 from . import reference as R
+from . import robust as RB
 from .trim import tvc_pitch_effectiveness, trim_increment
 
 # derivative tables the chain reads (ids vector ``gtid``), see gnc_table_ids
@@ -263,8 +264,14 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, para
         if mach <= gnc[C.G_CANARD_MACH]:
             cl_alpha += _lk(meta, axes, limits, values, gtid[D_CL_CA_A], mach, u_in[M.U_CANARD], alpha)
         cmd_out[C.C_GAMMA_REF] = gamma_ref
-        cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot0, cl_alpha, qdyn, params[M.P_S_REF], mass, speed,
-                                            fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
+        gdot_inverted = gdot0
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 1: hedge the elevon lift out
+            gdot_inverted = RB.hedged_flight_path_rate(gdot0, qdyn * params[M.P_S_REF] * (
+                _lk(meta, axes, limits, values, aero_tid[A.K_CL_EL], mach, u_in[M.U_ELEVON_LEFT], alpha)
+                + _lk(meta, axes, limits, values, aero_tid[A.K_CL_ER], mach, u_in[M.U_ELEVON_RIGHT], alpha)),
+                mass, speed, fs[FS_BANK])
+        cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot_inverted, cl_alpha, qdyn, params[M.P_S_REF], mass,
+                                            speed, fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
         inclination_cmd = R.commanded_inclination(altitude, gnc[C.G_TARGET_INCLINATION], gnc[C.G_H_PULL_UP],
                                                   gnc[C.G_DELTA_I0], gnc[C.G_STEEPNESS], gnc[C.G_X_HALF])
         near_vertex = abs(math.cos(inclination_cmd) / math.cos(lat)) > NEAR_VERTEX_SIN_HEADING
@@ -288,6 +295,28 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, para
         cmd_out[C.C_HEADING_REF] = chi
         cmd_out[C.C_ALPHA_CMD] = 0.0
         cmd_out[C.C_BANK_CMD] = 0.0
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase != C.PHASE_COAST:  # issue 12, robust laws 3 and 4
+        cmd_out[C.C_ALPHA_CMD] = robust_alpha_command(phase, cmd_out[C.C_ALPHA_CMD], loads, u_in, params, gnc, meta,
+                                                      axes, limits, values, aero_tid, gtid)
+
+
+@njit(cache=True)
+def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, meta, axes, limits, values, aero_tid, gtid):
+    """Robust laws 3 (alpha reference limiter) and 4 (thrust-vector saturation hedge) of gnc.robust."""
+    mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
+    max_error = gnc[C.G_ALPHA_ERROR_ASCENT] if phase == C.PHASE_ASCENT else gnc[C.G_ALPHA_ERROR_PULL_UP]
+    cmd = RB.limited_alpha_command(alpha, alpha_cmd, max_error)
+    eps = u_in[M.U_THRUST_ELEVATION]
+    if mach > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
+        da = 0.25 * C.DEG
+        slope = RB.natural_pitch_moment_slope(
+            _lk(meta, axes, limits, values, aero_tid[A.K_CM_BASIC], mach, alpha + da, 0.0),
+            _lk(meta, axes, limits, values, aero_tid[A.K_CM_BASIC], mach, alpha - da, 0.0), da,
+            _lk(meta, axes, limits, values, gtid[D_CL_BASIC_A], mach, alpha, 0.0), alpha, loads[M.L_X_CG],
+            params[M.P_C_REF])
+        cmd = RB.saturation_hedged_alpha(alpha, cmd, eps, gnc[C.G_TVC_LIMIT], gnc[C.G_TVC_MARGIN],
+                                         1.0 if slope >= 0.0 else -1.0)
+    return cmd
 
 
 @njit(cache=True)
@@ -332,6 +361,8 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, met
         kb, ka, ks = gnc[C.G_K_BANK_1], gnc[C.G_K_ALPHA_1], gnc[C.G_K_BETA_1]
     else:
         kb, ka, ks = gnc[C.G_K_BANK_2], gnc[C.G_K_ALPHA_2], gnc[C.G_K_BETA_2]
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 2: K_alpha scheduled on q
+        ka = RB.q_scheduled_gain(ka, loads[M.L_DYNAMIC_PRESSURE], gnc[C.G_Q_SCHEDULE_REF], gnc[C.G_GAIN_FLOOR])
     alpha, beta, bank = loads[M.L_ALPHA], loads[M.L_BETA], fs[FS_BANK]
     nu_bank = kb * wrap_angle(cmd_in[C.C_BANK_CMD] - bank)
     nu_alpha = ka * (cmd_in[C.C_ALPHA_CMD] - alpha)

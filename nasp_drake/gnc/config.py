@@ -20,12 +20,19 @@ PHASE_NAMES = ("ascent", "pull_up", "coast")
 N_GAMMA_NODES = 6
 N_ALPHA_NODES = 3
 
+#: values of the G_CONTROL_LAW slot (GncSettings.control_law): the thesis-faithful laws of chapter 6, or the
+#: robust pitch loop of nasp_drake.gnc.robust (hedged alpha INDI, q-scheduled gains, pull-up alpha
+#: limiter, minimum-loss trim allocation). See docs/control_robustness.md.
+CONTROL_LAWS = ("thesis", "robust")
+LAW_THESIS, LAW_ROBUST = 0.0, 1.0
+
 _names = [
     "K_V", "K_GAMMA", "K_CHI", "K_BANK_1", "K_ALPHA_1", "K_BETA_1", "K_BANK_2", "K_ALPHA_2", "K_BETA_2",
     "K_P", "K_Q", "K_R", "NU_V_CAP", "Q_LIMIT", "HEAT_LIMIT", "PHI_MAX", "ALPHA_MIN", "ALPHA_MAX",
     "ELEVON_LIMIT", "RUDDER_LIMIT", "CANARD_LIMIT", "TVC_LIMIT", "MAX_STEP", "NU_GAMMA_WEIGHT",
     "H_PULL_UP", "H_CUTOFF", "HEADING_GUIDANCE", "TARGET_INCLINATION", "DELTA_I0", "STEEPNESS", "X_HALF",
-    "TARGET_SPEED", "CANARD_MACH",
+    "TARGET_SPEED", "CANARD_MACH", "CONTROL_LAW",
+    "Q_SCHEDULE_REF", "GAIN_FLOOR", "ALPHA_ERROR_ASCENT", "ALPHA_ERROR_PULL_UP", "TVC_MARGIN",
 ]
 for _i, _n in enumerate(_names):
     globals()["G_" + _n] = _i
@@ -71,6 +78,17 @@ class GncSettings:
     target_speed: float = 7836.3  # [m/s] circular speed at 120 km (Table 5.10), V_circ of eq 5.25
     gamma_node_altitudes: tuple = (0.0, 10.0e3, 20.0e3, 30.0e3, 40.0e3)  # [m] first five gamma nodes, Table 5.1
     alpha_mid_altitude: float = 60.0e3  # [m] middle alpha node (section 5.3.1)
+    control_law: str = "robust"  # [-] "robust" (default, gnc.robust) or "thesis" (chapter 6 as printed)
+    # robust law only (gnc.robust; ignored with control_law = "thesis")
+    alpha_gain_q_ref: float = 40.0e3  # [Pa] K_alpha scaled by q / q_ref below it (robust law 2)
+    alpha_gain_floor: float = 0.25  # [-] smallest scale of K_alpha (robust law 2)
+    alpha_error_max_ascent: float = 2.0 * DEG  # [rad] largest alpha_cmd - alpha in the ascent (robust law 3)
+    alpha_error_max_pull_up: float = 0.5 * DEG  # [rad] the same from the pull-up on (robust law 3)
+    tvc_saturation_margin: float = 0.5 * DEG  # [rad] TVC this close to its limit counts as saturated (law 4)
+
+    def __post_init__(self):
+        if self.control_law not in CONTROL_LAWS:
+            raise ValueError(f"control_law must be one of {', '.join(CONTROL_LAWS)}; got {self.control_law!r}")
 
 
 def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cutoff_altitude, phi_max,
@@ -99,6 +117,10 @@ def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cuto
     g[G_DELTA_I0], g[G_STEEPNESS], g[G_X_HALF] = delta_i0, steepness, x_half
     g[G_TARGET_SPEED] = s.target_speed
     g[G_CANARD_MACH] = s.canard_mach
+    g[G_CONTROL_LAW] = LAW_ROBUST if s.control_law == "robust" else LAW_THESIS
+    g[G_Q_SCHEDULE_REF], g[G_GAIN_FLOOR] = s.alpha_gain_q_ref, s.alpha_gain_floor
+    g[G_ALPHA_ERROR_ASCENT], g[G_ALPHA_ERROR_PULL_UP] = s.alpha_error_max_ascent, s.alpha_error_max_pull_up
+    g[G_TVC_MARGIN] = s.tvc_saturation_margin
     gamma_nodes = np.asarray(gamma_nodes, dtype=float)
     alpha_nodes = np.asarray(alpha_nodes, dtype=float)
     if gamma_nodes.shape != (N_GAMMA_NODES,) or alpha_nodes.shape != (N_ALPHA_NODES,):

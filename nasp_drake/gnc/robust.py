@@ -1,0 +1,89 @@
+"""The robust pitch loop (issue 12): small laws that keep the vehicle under control, on plain floats.
+
+Selected by ``GncSettings.control_law = "robust"`` (the default; slot config.G_CONTROL_LAW); with
+``"thesis"`` the stage kernels of gnc.chain run the laws of thesis chapter 6 unchanged. Why each law
+exists, from the failure mechanisms measured on the thesis laws (docs/control_robustness.md):
+
+1. **Surface-lift hedge** (:func:`hedged_flight_path_rate`). The alpha INDI of eq 6.21b inverts the
+   measured flight-path rate gammadot0, which contains the lift of the elevons' *current*
+   deflection. The alpha and pitch-rate loops turn each degree of alpha error into about 28 deg of
+   elevon, whose lift feeds the next alpha command: a loop of gain
+   (CL_delta / Cm_delta) I_yy K_q K_alpha / (q S c CL_alpha) ~ 0.8 at 32 kPa that grows as 1/q, and
+   diverges (1.1-1.3 s oscillation) near the pull-up. Pseudo-control hedging (Johnson & Calise): the
+   outer loop must not see the response of the inner loop's pseudo-control, so the elevon lift is
+   removed from gammadot0 before the inversion. The flight path still feels that lift; the gamma
+   loop (K_gamma) absorbs the small steady part, which the thrust-vector trim keeps near zero.
+2. **Dynamic-pressure scheduling** (:func:`q_scheduled_gain`) of the alpha gain: the residual
+   coupling (elevon effectiveness against lift effectiveness) still scales as 1/q, so K_alpha is
+   scaled by q / q_ref below q_ref (floored) to hold the loop gain below about 1/2 of the measured
+   critical value wherever the hedge is imperfect (table interpolation, drag and thrust coupling).
+3. **Alpha reference limiter** (:func:`limited_alpha_command`). The command handed to the body-rate
+   NDI never lies more than ``max_error`` from the current angle of attack, in the ascent as well as
+   at the phase switch to the pull-up (where the thesis steps alpha to the first pull-up node and
+   the thrust vector saturates within seconds). With the first-order alpha loop (K_alpha) this is a
+   rate-limited reference model (at most K_alpha max_error rad/s) that needs no memory, so the
+   Drake systems and the fast path keep the same state. It also stops the INDI's large increments
+   at low q (small CL_alpha q S / (m V)) from driving alpha into the Table 5.11 limits.
+4. **Thrust-vector saturation hedge** (:func:`saturation_hedged_alpha`). When the thrust vector sits
+   at its limit the pitch moment is no longer trimmed; moving alpha further in the direction that
+   grows the untrimmed moment loses the vehicle (thesis Fig 9.29). The alpha command is then held
+   at the current alpha in that direction (anti-windup of the outer loop), and released as soon as
+   the thrust vector leaves the limit.
+"""
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def hedged_flight_path_rate(gammadot0, surface_lift, mass, speed, bank):
+    """gammadot0 less the contribution of the control surfaces' current lift [rad/s] (hedge 1).
+
+    ``surface_lift`` [N] is q S (CL_elevon_left(delta_l) + CL_elevon_right(delta_r)); its part in the
+    vertical plane is L cos(bank), so its flight-path rate is L cos(bank) / (m V) (eq 6.12b).
+    """
+    return gammadot0 - surface_lift * math.cos(bank) / (mass * max(speed, 1e-6))
+
+
+@njit(cache=True)
+def q_scheduled_gain(gain, dynamic_pressure, q_ref, floor):
+    """gain * clip(q / q_ref, floor, 1) (scheduling 2); the full gain when q_ref <= 0."""
+    if q_ref <= 0.0:
+        return gain
+    return gain * min(max(dynamic_pressure / q_ref, floor), 1.0)
+
+
+@njit(cache=True)
+def limited_alpha_command(alpha, alpha_target, max_error):
+    """alpha + clip(alpha_target - alpha, -max_error, max_error) (reference limiter 3)."""
+    return alpha + min(max(alpha_target - alpha, -max_error), max_error)
+
+
+@njit(cache=True)
+def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin, dcm_dalpha_sign):
+    """Alpha command with the outer loop's anti-windup at thrust-vector saturation (hedge 4).
+
+    ``elevation`` is the thrust elevation after this instant's trim; ``dcm_dalpha_sign`` the sign of
+    d(M_y natural)/d alpha (+1: alpha up pitches the nose up). A positive elevation pitches the nose
+    down (trim.tvc_pitch_effectiveness), so at +limit the vehicle lacks nose-down moment and an alpha
+    change that adds nose-up moment (sign(d alpha) = dcm_dalpha_sign) is held; at -limit the opposite.
+    """
+    if abs(elevation) < elevation_limit - margin:
+        return alpha_cmd
+    step = alpha_cmd - alpha
+    lacking = 1.0 if elevation > 0.0 else -1.0  # +1: nose-up moment in excess
+    if step * dcm_dalpha_sign * lacking > 0.0:
+        return alpha
+    return alpha_cmd
+
+
+@njit(cache=True)
+def natural_pitch_moment_slope(cm_plus, cm_minus, delta_alpha, cl_alpha, alpha, x_cg, c_ref):
+    """d(M_y / (q S))/d alpha [m/rad] of the basic airframe about the c.g., lift transfer included.
+
+    M_y = q S c Cm - x_cg F_z with F_z ~ -q S CL cos(alpha) (aerodynamics.aero_forces_moments), so
+    dM_y/dalpha / (q S) = c dCm/dalpha + x_cg CL_alpha cos(alpha); dCm/dalpha by the central
+    difference (cm_plus - cm_minus) / (2 delta_alpha) of the tabulated Cm.
+    """
+    return c_ref * (cm_plus - cm_minus) / (2.0 * delta_alpha) + x_cg * cl_alpha * math.cos(alpha)

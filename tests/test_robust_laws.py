@@ -1,0 +1,80 @@
+"""The robust pitch-loop laws of gnc.robust (issue 12) on hand-worked inputs, and the law switch."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc import config as C
+from nasp_drake.gnc.guidance import alpha_indi
+from nasp_drake.gnc.robust import (hedged_flight_path_rate, limited_alpha_command, natural_pitch_moment_slope,
+                                   q_scheduled_gain, saturation_hedged_alpha)
+
+DEG = math.pi / 180
+
+
+def test_hedge_removes_exactly_the_surface_lift_from_the_flight_path_rate():
+    # 1e5 kg at 2000 m/s, 4e5 N of elevon lift, wings level: 4e5 / (1e5 * 2000) = 2e-3 rad/s
+    assert hedged_flight_path_rate(0.01, 4.0e5, 1.0e5, 2000.0, 0.0) == pytest.approx(0.008)
+    # banked 60 deg: only half of that lift acts in the vertical plane
+    assert hedged_flight_path_rate(0.01, 4.0e5, 1.0e5, 2000.0, 60 * DEG) == pytest.approx(0.009)
+    # no surface lift: the thesis's gammadot0
+    assert hedged_flight_path_rate(0.01, 0.0, 1.0e5, 2000.0, 0.3) == 0.01
+
+
+def test_hedged_alpha_command_no_longer_answers_an_elevon_lift_change():
+    # linear lift: gammadot = gdot_rest + (q S CL_a alpha + L_el) / (m V); the hedged command is the same
+    # whatever the elevon lift, the thesis command moves by -L_el / (q S CL_a)
+    q, s, cla, m, v = 30e3, 334.73, 2.0, 1.0e5, 2500.0
+    alpha, nu = 2 * DEG, 0.001
+    cmds, thesis = [], []
+    for lift_el in (0.0, 2.0e5, -2.0e5):
+        gdot0 = -0.002 + (q * s * cla * alpha + lift_el) / (m * v)
+        cmds.append(alpha_indi(alpha, nu, hedged_flight_path_rate(gdot0, lift_el, m, v, 0.0), cla, q, s, m, v, 0.0,
+                               -DEG, 12 * DEG))
+        thesis.append(alpha_indi(alpha, nu, gdot0, cla, q, s, m, v, 0.0, -DEG, 12 * DEG))
+    assert cmds[1] == pytest.approx(cmds[0], abs=1e-15) and cmds[2] == pytest.approx(cmds[0], abs=1e-15)
+    assert thesis[0] - thesis[1] == pytest.approx(2.0e5 / (q * s * cla))
+
+
+def test_alpha_gain_scheduled_on_dynamic_pressure():
+    assert q_scheduled_gain(2.0, 80e3, 40e3, 0.25) == 2.0  # above q_ref: full gain
+    assert q_scheduled_gain(2.0, 20e3, 40e3, 0.25) == pytest.approx(1.0)  # half the reference q
+    assert q_scheduled_gain(2.0, 1e3, 40e3, 0.25) == pytest.approx(0.5)  # floored
+    assert q_scheduled_gain(2.0, 1e3, 0.0, 0.25) == 2.0  # scheduling off
+
+
+def test_alpha_reference_limiter():
+    assert limited_alpha_command(1 * DEG, 4 * DEG, 0.5 * DEG) == pytest.approx(1.5 * DEG)
+    assert limited_alpha_command(1 * DEG, -1 * DEG, 0.5 * DEG) == pytest.approx(0.5 * DEG)
+    assert limited_alpha_command(1 * DEG, 1.2 * DEG, 0.5 * DEG) == pytest.approx(1.2 * DEG)
+
+
+def test_saturation_hedge_holds_only_the_direction_that_grows_the_untrimmed_moment():
+    lim, margin = 25 * DEG, 0.5 * DEG
+    # TVC at +limit (no nose-down moment left), statically unstable airframe (alpha up = nose up): no alpha up
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 25 * DEG, lim, margin, 1.0) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 25 * DEG, lim, margin, 1.0) == 1 * DEG
+    # stable airframe: alpha down would add nose-up moment
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 24.7 * DEG, lim, margin, -1.0) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 24.7 * DEG, lim, margin, -1.0) == 3 * DEG
+    # at -limit the opposite, and away from the limit nothing is held
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, -25 * DEG, lim, margin, 1.0) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 10 * DEG, lim, margin, 1.0) == 3 * DEG
+
+
+def test_natural_pitch_moment_slope():
+    # Cm from 0.010 to 0.012 over 0.5 deg, c = 24.38 m, x_cg = 0.5 m, CL_alpha = 1.5 at alpha = 0
+    slope = natural_pitch_moment_slope(0.012, 0.010, 0.25 * DEG, 1.5, 0.0, 0.5, 24.38)
+    assert slope == pytest.approx(24.38 * 0.002 / (0.5 * DEG) + 0.75)
+
+
+def test_control_law_is_one_setting_packed_into_the_gnc_vector():
+    robust = nominal_decision().gnc(C.GncSettings())
+    thesis = nominal_decision().gnc(dataclasses.replace(C.GncSettings(), control_law="thesis"))
+    assert robust[C.G_CONTROL_LAW] == C.LAW_ROBUST and thesis[C.G_CONTROL_LAW] == C.LAW_THESIS
+    assert np.array_equal(np.delete(robust, C.G_CONTROL_LAW), np.delete(thesis, C.G_CONTROL_LAW))
+    with pytest.raises(ValueError, match="control_law must be one of thesis, robust"):
+        C.GncSettings(control_law="fast")
