@@ -118,6 +118,9 @@ class RunConfig:
     bound_overrides: dict = dataclasses.field(default_factory=dict)
     target_raan_deg: float | None = None
     tables: str = str(DEFAULT_TABLE_DIR)
+    control_law: str = "robust"  # GncSettings.control_law: "robust" (issue 12) or "thesis" (chapter 6 as printed)
+    take_off_mass_kg: float | None = None  # None: AscentScenario's default (136,079 kg; thesis Table 8.4: 133,800)
+    empty_mass_kg: float | None = None  # None: AscentScenario's default (59,968 kg; thesis Table 5.11: 58,968)
     quiet: bool = False
 
 
@@ -182,7 +185,11 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         problem = pop.problem.extract(AscentProblem)
         target_raan = meta["target_orbit"]["raan_rad"]
     else:
-        base = AscentScenario(launch_time_s=float(launch_time))
+        from .gnc.config import GncSettings
+        masses = {k: float(getattr(config, k)) for k in ("take_off_mass_kg", "empty_mass_kg")
+                  if getattr(config, k) is not None}
+        base = AscentScenario(launch_time_s=float(launch_time), settings=GncSettings(control_law=config.control_law),
+                              **masses)
         if config.lateral:
             if config.target_raan_deg is not None:
                 target_raan, source = math.radians(config.target_raan_deg), "given (--target-raan-deg)"
@@ -269,6 +276,10 @@ def _parse(argv):
     parser.add_argument("--bounds", help="bounds preset: table-8.7, table-8.9 (default) or table-8.13")
     parser.add_argument("--target-raan-deg", type=float, help="target RAAN [deg] (default: from the t0 = 0 mock run)")
     parser.add_argument("--tables", help="directory of the vehicle tables")
+    parser.add_argument("--control-law", choices=("robust", "thesis"),
+                        help="G&C laws: robust (default, issue 12) or thesis (chapter 6 as printed)")
+    parser.add_argument("--take-off-mass-kg", type=float, help="take-off mass [kg] (default 136079; thesis 133800)")
+    parser.add_argument("--empty-mass-kg", type=float, help="empty mass [kg] (default 59968; thesis 58968)")
     parser.add_argument("--quiet", action="store_true", default=None, help="no progress bars")
     return parser, parser.parse_args(argv)
 
@@ -294,7 +305,7 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
             parser.exit(2, f"error: {args.config}: unknown setting(s) {', '.join(unknown)}; accepted: "
                         f"{', '.join(sorted(known))}\n")
     for key in ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
-                "target_raan_deg", "tables", "quiet"):
+                "target_raan_deg", "tables", "quiet", "control_law", "take_off_mass_kg", "empty_mass_kg"):
         value = getattr(args, key)
         if value is not None and not (resume and key not in ("quiet",)):
             values[key] = str(value) if isinstance(value, Path) else (tuple(value) if isinstance(value, list) else value)
@@ -307,6 +318,17 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
         parser.exit(2, f"error: --population must be at least 5 (MOEA/D neighbourhoods), got {config.population}\n")
     if config.generations < 1:
         parser.exit(2, f"error: --generations must be at least 1, got {config.generations}\n")
+    if config.control_law not in ("robust", "thesis"):
+        parser.exit(2, f"error: control_law must be robust or thesis, got {config.control_law!r}\n")
+    for key in ("take_off_mass_kg", "empty_mass_kg"):
+        value = getattr(config, key)
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            parser.exit(2, f"error: {key} must be a positive number of kg, got {value!r}\n")
+    from .simulation.evaluate import AscentScenario
+    default = AscentScenario()
+    take_off = default.take_off_mass_kg if config.take_off_mass_kg is None else config.take_off_mass_kg
+    if take_off <= (default.empty_mass_kg if config.empty_mass_kg is None else config.empty_mass_kg):
+        parser.exit(2, "error: take_off_mass_kg must exceed empty_mass_kg\n")
     if config.algorithm not in ("moead", "moead_gen"):
         parser.exit(2, f"error: algorithm must be moead or moead_gen, got {config.algorithm!r}\n")
     from .problem import BOUND_PRESETS, resolve_bounds
