@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT))
 
 from nasp_drake.decision import LATERAL_NAMES, LONGITUDINAL_NAMES, TABLE_8_13, Decision, nominal_decision  # noqa: E402
 from nasp_drake.gnc.config import CONTROL_LAWS, GncSettings  # noqa: E402
+from nasp_drake.environment.earth import R_EARTH_MEAN as R_EARTH  # noqa: E402
 from nasp_drake.gnc.objectives import TargetOrbit  # noqa: E402
 from nasp_drake.problem import resolve_bounds  # noqa: E402
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate_batch  # noqa: E402
@@ -64,7 +65,10 @@ def run_case(name, decisions, scenario, vehicle, law):
     results = evaluate_batch(decisions, scenario, vehicle)
     rows = []
     for d, r in zip(decisions, results):
-        rows.append({"case": name, "law": law, "t0_s": scenario.launch_time_s, **{k: v for k, v in d.to_dict().items()},
+        pos, vel = r.final_state[0:3], r.final_state[3:6]
+        radial_speed = float(np.dot(pos, vel) / np.linalg.norm(pos))  # inertial; < 0: falling back
+        rows.append({"final_altitude_km": (np.linalg.norm(pos) - R_EARTH) / 1e3, "final_radial_speed_ms": radial_speed,
+                     "case": name, "law": law, "t0_s": scenario.launch_time_s, **{k: v for k, v in d.to_dict().items()},
                      "reason": r.termination_reason, "time_s": r.time_s, "payload_kg": r.payload_kg, "f1": r.f1,
                      "f2": r.f2, "max_q_kpa": r.max_dynamic_pressure_pa / 1e3,
                      "max_heat_kwm2": r.max_heat_flux_wm2 / 1e3, "max_axial_g0": r.max_axial_acceleration_g0})
@@ -80,6 +84,13 @@ def report(name, df, seconds):
     print(f"\n== {name}: {n} ascents, {seconds:.0f} s; alpha-limit endings {n_alpha} ({100.0 * n_alpha / n:.1f} %)")
     for reason, count in hist.most_common():
         print(f"   {reason:26s} {count:4d}")
+    # an alpha ending while falling back (negative radial speed, e.g. the re-entry after an apogee below
+    # 120 km at several hundred kPa) follows an energy shortfall, not a loss of control in the ascent
+    alpha = df[df["reason"].isin(ALPHA_REASONS)]
+    fall_back = int((alpha["final_radial_speed_ms"] < 0.0).sum())
+    if n_alpha:
+        print(f"   of the alpha endings: {fall_back} while falling back (re-entry after an energy shortfall), "
+              f"{n_alpha - fall_back} climbing (loss of control in the ascent: {100.0 * (n_alpha - fall_back) / n:.1f} %)")
     energy = df[df["reason"].isin(ENERGY_REASONS)]
     if len(energy):
         print(f"   Table 8.6 maxima over the energy endings: q {energy.max_q_kpa.max():.1f} kPa, heat flux "

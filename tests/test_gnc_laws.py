@@ -149,8 +149,18 @@ def test_trim_cancels_the_natural_pitch_acceleration_and_tvc_sign():
 def test_phases_switch_at_the_pull_up_and_cut_off_altitudes_and_latch():
     g = np.zeros(C.G_SIZE)
     g[C.G_H_PULL_UP], g[C.G_H_CUTOFF] = 48e3, 70e3
-    assert phase_for(C.PHASE_ASCENT, 10e3, g) == C.PHASE_ASCENT
-    assert phase_for(C.PHASE_ASCENT, 48e3, g) == C.PHASE_PULL_UP
-    assert phase_for(C.PHASE_PULL_UP, 47e3, g) == C.PHASE_PULL_UP  # latched: no way back
-    assert phase_for(C.PHASE_PULL_UP, 70.5e3, g) == C.PHASE_COAST
-    assert phase_for(C.PHASE_COAST, 60e3, g) == C.PHASE_COAST
+    v = 7000.0
+    for law in (C.LAW_THESIS, C.LAW_ROBUST):
+        g[C.G_CONTROL_LAW] = law
+        g[C.G_PULL_UP_SPEED_MIN] = 6500.0
+        assert phase_for(C.PHASE_ASCENT, 10e3, g, v) == C.PHASE_ASCENT
+        assert phase_for(C.PHASE_ASCENT, 48e3, g, v) == C.PHASE_PULL_UP
+        assert phase_for(C.PHASE_PULL_UP, 47e3, g, v) == C.PHASE_PULL_UP  # latched: no way back
+        assert phase_for(C.PHASE_PULL_UP, 70.5e3, g, v) == C.PHASE_COAST
+        assert phase_for(C.PHASE_COAST, 60e3, g, v) == C.PHASE_COAST
+        # the robust law's minimum pull-up speed (thesis ch. 9): the pull-up waits, the cut-off does not
+        g[C.G_PULL_UP_SPEED_MIN] = 7500.0
+        expected = C.PHASE_ASCENT if law == C.LAW_ROBUST else C.PHASE_PULL_UP
+        assert phase_for(C.PHASE_ASCENT, 49e3, g, v) == expected
+        assert phase_for(C.PHASE_ASCENT, 49e3, g, 7600.0) == C.PHASE_PULL_UP
+        assert phase_for(C.PHASE_ASCENT, 70.5e3, g, v) == C.PHASE_COAST

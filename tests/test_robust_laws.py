@@ -10,7 +10,7 @@ from nasp_drake.decision import nominal_decision
 from nasp_drake.gnc import config as C
 from nasp_drake.gnc.guidance import alpha_indi
 from nasp_drake.gnc.robust import (hedged_flight_path_rate, limited_alpha_command, natural_pitch_moment_slope,
-                                   q_scheduled_gain, saturation_hedged_alpha)
+                                   q_scheduled_gain, saturation_hedged_alpha, neutral_surface)
 
 DEG = math.pi / 180
 
@@ -53,16 +53,25 @@ def test_alpha_reference_limiter():
 
 
 def test_saturation_hedge_holds_only_the_direction_that_grows_the_untrimmed_moment():
-    lim, margin = 25 * DEG, 0.5 * DEG
-    # TVC at +limit (no nose-down moment left), statically unstable airframe (alpha up = nose up): no alpha up
-    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 25 * DEG, lim, margin, 1.0) == 2 * DEG
-    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 25 * DEG, lim, margin, 1.0) == 1 * DEG
+    lim, margin, el, spent = 25 * DEG, 0.5 * DEG, -15 * DEG, 12 * DEG
+    # TVC at +limit (no nose-down moment left) and elevons spent, statically unstable airframe (alpha up =
+    # nose up): no alpha up
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 25 * DEG, lim, margin, 1.0, el, spent) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 25 * DEG, lim, margin, 1.0, el, spent) == 1 * DEG
+    # the elevons still have authority: nothing held
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 25 * DEG, lim, margin, 1.0, -5 * DEG, spent) == 3 * DEG
     # stable airframe: alpha down would add nose-up moment
-    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 24.7 * DEG, lim, margin, -1.0) == 2 * DEG
-    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 24.7 * DEG, lim, margin, -1.0) == 3 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, 24.7 * DEG, lim, margin, -1.0, el, spent) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 24.7 * DEG, lim, margin, -1.0, el, spent) == 3 * DEG
     # at -limit the opposite, and away from the limit nothing is held
-    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, -25 * DEG, lim, margin, 1.0) == 2 * DEG
-    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 10 * DEG, lim, margin, 1.0) == 3 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 1 * DEG, -25 * DEG, lim, margin, 1.0, el, spent) == 2 * DEG
+    assert saturation_hedged_alpha(2 * DEG, 3 * DEG, 10 * DEG, lim, margin, 1.0, el, spent) == 3 * DEG
+
+
+def test_surfaces_return_to_neutral_at_the_rate_limit():
+    assert neutral_surface(-9 * DEG, 4 * DEG) == pytest.approx(-5 * DEG)
+    assert neutral_surface(3 * DEG, 4 * DEG) == 0.0
+    assert neutral_surface(0.0, 4 * DEG) == 0.0
 
 
 def test_natural_pitch_moment_slope():
@@ -78,3 +87,25 @@ def test_control_law_is_one_setting_packed_into_the_gnc_vector():
     assert np.array_equal(np.delete(robust, C.G_CONTROL_LAW), np.delete(thesis, C.G_CONTROL_LAW))
     with pytest.raises(ValueError, match="control_law must be one of thesis, robust"):
         C.GncSettings(control_law="fast")
+
+
+def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():
+    from nasp_drake.gnc.trim import allocated_elevon_trim_moment
+
+    T, l, q, s, c, cmd, k = 2.0e6, 10.0, 30e3, 334.73, 24.38, -0.5, 0.05
+    moment = 1.0e6
+    m_e = allocated_elevon_trim_moment(moment, T, l, q, s, c, cmd, k, 1.0)
+    # hand-worked: a = 1/(2 T l^2) = 2.5e-9, b = k / (q S c^2 Cmd^2) = 0.05 / (30e3 * 334.73 * 594.38 * 0.25)
+    a, b = 2.5e-9, 0.05 / (30e3 * 334.73 * 24.38 ** 2 * 0.25)
+    assert m_e == pytest.approx(moment * a / (a + b))
+
+    # it is the minimum of the second-order cost over the split
+    def cost(me):
+        return (moment - me) ** 2 * a + me ** 2 * b
+    assert cost(m_e) < cost(0.98 * m_e) and cost(m_e) < cost(1.02 * m_e) and cost(m_e) < cost(0.0)
+    # the elevons' trim deflection is capped: |M_e| <= q S c |Cm_delta| delta_max
+    capped = allocated_elevon_trim_moment(moment, T, l, q, s, c, cmd, k, 0.5 * DEG)
+    assert capped == pytest.approx(q * s * c * 0.5 * 0.5 * DEG)
+    # engine off or no dynamic pressure: all to the thrust vector (the thesis)
+    assert allocated_elevon_trim_moment(moment, 0.0, l, q, s, c, cmd, k, 1.0) == 0.0
+    assert allocated_elevon_trim_moment(moment, T, l, 0.0, s, c, cmd, k, 1.0) == 0.0

@@ -28,7 +28,7 @@ from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajector
                        wrap_angle)
 from . import reference as R
 from . import robust as RB
-from .trim import tvc_pitch_effectiveness, trim_increment
+from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness, trim_increment
 
 # derivative tables the chain reads (ids vector ``gtid``), see gnc_table_ids
 (D_CT_PHI, D_CL_BASIC_A, D_CL_EL_A, D_CL_ER_A, D_CL_CA_A,
@@ -81,13 +81,20 @@ def heading_reference(altitude, latitude, gnc, equatorial_surface_speed):
 
 
 @njit(cache=True)
-def phase_for(previous_phase, altitude, gnc):
-    """Latched phase: ascent below the pull-up altitude, pull-up to cut-off, then coast (thesis Fig 6.9)."""
+def phase_for(previous_phase, altitude, gnc, inertial_speed):
+    """Latched phase: ascent below the pull-up altitude, pull-up to cut-off, then coast (thesis Fig 6.9).
+
+    With the robust law the pull-up also waits for the inertial speed of robust.pull_up_allowed
+    (the minimum pull-up speed that thesis chapter 9 recommends).
+    """
     phase = C.PHASE_ASCENT
     if altitude >= gnc[C.G_H_CUTOFF]:
         phase = C.PHASE_COAST
     elif altitude >= gnc[C.G_H_PULL_UP]:
         phase = C.PHASE_PULL_UP
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and not RB.pull_up_allowed(inertial_speed,
+                                                                           gnc[C.G_PULL_UP_SPEED_MIN]):
+            phase = C.PHASE_ASCENT  # issue 12, robust law 7: minimum pull-up speed
     return max(phase, previous_phase)
 
 
@@ -190,6 +197,7 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta
     """The law of :func:`stage_trim` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     u_out[:] = u_in
     cmd_out[:] = cmd_in
+    cmd_out[C.C_ELEVON_TRIM] = 0.0
     if phase == C.PHASE_COAST:
         return
     mach, qdyn, alpha = loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_ALPHA]
@@ -223,10 +231,43 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, meta
         u_out[M.U_CANARD] = 0.0  # retracted above Mach 0.9
         eps = u_in[M.U_THRUST_ELEVATION]
         qdot0 = (m[1] + loads[M.L_M_THRUST + 1] + gyro) / iyy
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and gnc[C.G_ELEVON_TRIM_MAX] > 0.0:  # issue 12, robust law 6
+            m_elevon, elevon_trim = robust_elevon_trim(-(m[1] + gyro), loads, u_in, params, gnc, meta, axes, limits,
+                                                       values, aero_tid, gtid)
+            cmd_out[C.C_ELEVON_TRIM] = elevon_trim
+            qdot0 += m_elevon / iyy  # the thrust vector trims the rest; the rate INDI puts the elevons there
         dm = tvc_pitch_effectiveness(loads[M.L_THRUST], eps, x_cg, params[M.P_COT_AFT_OF_MRC])
         target = eps + trim_increment(qdot0, iyy, dm)
         u_out[M.U_THRUST_ELEVATION] = limit_command(eps, target, gnc[C.G_MAX_STEP], -gnc[C.G_TVC_LIMIT],
                                                     gnc[C.G_TVC_LIMIT])
+
+
+@njit(cache=True)
+def robust_elevon_trim(moment, loads, u_in, params, gnc, meta, axes, limits, values, aero_tid, gtid):
+    """(elevon share of the trim moment [N m], its elevon deflection [rad]) of robust law 6 (trim.allocated_...).
+
+    Cm_delta of both elevons with the lift transfer (eq 6.31-6.32) at their current deflections; the
+    trim-drag curvature k from the secant of the tabulated elevon CD over 5 deg towards the trim side.
+    """
+    mach, alpha, qdyn, x_cg = loads[M.L_MACH], loads[M.L_ALPHA], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_X_CG]
+    s_ref, c_ref = params[M.P_S_REF], params[M.P_C_REF]
+    sa, ca = math.sin(alpha), math.cos(alpha)
+    d_el, d_er = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT]
+    cm_delta = 0.0
+    for dcm, dcd, dcl, d in ((D_CM_EL, D_CD_EL, D_CL_EL, d_el), (D_CM_ER, D_CD_ER, D_CL_ER, d_er)):
+        cz = (-_lk(meta, axes, limits, values, gtid[dcd], mach, d, alpha) * sa
+              - _lk(meta, axes, limits, values, gtid[dcl], mach, d, alpha) * ca)
+        cm_delta += _lk(meta, axes, limits, values, gtid[dcm], mach, d, alpha) - cz * x_cg / c_ref
+    if abs(cm_delta) < 1e-9 or qdyn <= 0.0:
+        return 0.0, 0.0
+    d0 = 5.0 * C.DEG * (1.0 if moment * cm_delta >= 0.0 else -1.0)
+    k = (_lk(meta, axes, limits, values, aero_tid[A.K_CD_EL], mach, d0, alpha)
+         - _lk(meta, axes, limits, values, aero_tid[A.K_CD_EL], mach, 0.0, alpha)
+         + _lk(meta, axes, limits, values, aero_tid[A.K_CD_ER], mach, d0, alpha)
+         - _lk(meta, axes, limits, values, aero_tid[A.K_CD_ER], mach, 0.0, alpha)) / (d0 * d0)
+    m_elevon = allocated_elevon_trim_moment(moment, loads[M.L_THRUST], loads[M.L_X_CG] - params[M.P_COT_AFT_OF_MRC],
+                                            qdyn, s_ref, c_ref, cm_delta, max(k, 0.0), gnc[C.G_ELEVON_TRIM_MAX])
+    return m_elevon, m_elevon / (qdyn * s_ref * c_ref * cm_delta)
 
 
 @njit(cache=True)
@@ -266,9 +307,12 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, env, loads, fs, para
         cmd_out[C.C_GAMMA_REF] = gamma_ref
         gdot_inverted = gdot0
         if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 1: hedge the elevon lift out
+            trim = cmd_in[C.C_ELEVON_TRIM]  # the lift of the allocated elevon trim (law 6) stays in
             gdot_inverted = RB.hedged_flight_path_rate(gdot0, qdyn * params[M.P_S_REF] * (
                 _lk(meta, axes, limits, values, aero_tid[A.K_CL_EL], mach, u_in[M.U_ELEVON_LEFT], alpha)
-                + _lk(meta, axes, limits, values, aero_tid[A.K_CL_ER], mach, u_in[M.U_ELEVON_RIGHT], alpha)),
+                + _lk(meta, axes, limits, values, aero_tid[A.K_CL_ER], mach, u_in[M.U_ELEVON_RIGHT], alpha)
+                - _lk(meta, axes, limits, values, aero_tid[A.K_CL_EL], mach, trim, alpha)
+                - _lk(meta, axes, limits, values, aero_tid[A.K_CL_ER], mach, trim, alpha)),
                 mass, speed, fs[FS_BANK])
         cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot_inverted, cl_alpha, qdyn, params[M.P_S_REF], mass,
                                             speed, fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
@@ -314,8 +358,10 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, meta, axes,
             _lk(meta, axes, limits, values, aero_tid[A.K_CM_BASIC], mach, alpha - da, 0.0), da,
             _lk(meta, axes, limits, values, gtid[D_CL_BASIC_A], mach, alpha, 0.0), alpha, loads[M.L_X_CG],
             params[M.P_C_REF])
+        elevon = 0.5 * (u_in[M.U_ELEVON_LEFT] + u_in[M.U_ELEVON_RIGHT])
         cmd = RB.saturation_hedged_alpha(alpha, cmd, eps, gnc[C.G_TVC_LIMIT], gnc[C.G_TVC_MARGIN],
-                                         1.0 if slope >= 0.0 else -1.0)
+                                         1.0 if slope >= 0.0 else -1.0, elevon,
+                                         gnc[C.G_ELEVON_TRIM_SHARE] * gnc[C.G_ELEVON_LIMIT])
     return cmd
 
 
@@ -361,7 +407,7 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gnc, met
         kb, ka, ks = gnc[C.G_K_BANK_1], gnc[C.G_K_ALPHA_1], gnc[C.G_K_BETA_1]
     else:
         kb, ka, ks = gnc[C.G_K_BANK_2], gnc[C.G_K_ALPHA_2], gnc[C.G_K_BETA_2]
-    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 2: K_alpha scheduled on q
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase == C.PHASE_ASCENT:  # issue 12, robust law 2: K_alpha(q)
         ka = RB.q_scheduled_gain(ka, loads[M.L_DYNAMIC_PRESSURE], gnc[C.G_Q_SCHEDULE_REF], gnc[C.G_GAIN_FLOOR])
     alpha, beta, bank = loads[M.L_ALPHA], loads[M.L_BETA], fs[FS_BANK]
     nu_bank = kb * wrap_angle(cmd_in[C.C_BANK_CMD] - bank)
@@ -407,6 +453,9 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, env, loads, fs, params, gn
         du = indi_increment(rcs_effectiveness(qdyn, s_ref, b_ref, c_ref), inertia, nu, omegadot0)
         for k in range(3):
             u_out[M.U_RCS_X + k] = u_in[M.U_RCS_X + k] + du[k]
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 5: surfaces back to neutral
+            for k in (M.U_ELEVON_LEFT, M.U_ELEVON_RIGHT, M.U_RUDDER):
+                u_out[k] = RB.neutral_surface(u_in[k], gnc[C.G_MAX_STEP])
         return
     mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]

@@ -33,6 +33,7 @@ _names = [
     "H_PULL_UP", "H_CUTOFF", "HEADING_GUIDANCE", "TARGET_INCLINATION", "DELTA_I0", "STEEPNESS", "X_HALF",
     "TARGET_SPEED", "CANARD_MACH", "CONTROL_LAW",
     "Q_SCHEDULE_REF", "GAIN_FLOOR", "ALPHA_ERROR_ASCENT", "ALPHA_ERROR_PULL_UP", "TVC_MARGIN",
+    "ELEVON_TRIM_SHARE", "PULL_UP_SPEED_MIN", "ELEVON_TRIM_MAX",
 ]
 for _i, _n in enumerate(_names):
     globals()["G_" + _n] = _i
@@ -46,10 +47,10 @@ G_SIZE = G_ALPHA_D + N_ALPHA_NODES
 
 # command / diagnostics vector passed along the G&C chain
 (C_PHASE, C_GAMMA_REF, C_HEADING_REF, C_ALPHA_CMD, C_BANK_CMD, C_BETA_CMD, C_P_CMD, C_Q_CMD, C_R_CMD,
- C_SPEED_MAX, C_NU_V, C_GAMMADOT0, C_CHIDOT0, C_SIZE) = range(14)
+ C_SPEED_MAX, C_NU_V, C_GAMMADOT0, C_CHIDOT0, C_ELEVON_TRIM, C_SIZE) = range(15)
 COMMAND_NAMES = ("phase", "gamma_ref_rad", "heading_ref_rad", "alpha_cmd_rad", "bank_cmd_rad", "beta_cmd_rad",
                  "p_cmd_rads", "q_cmd_rads", "r_cmd_rads", "speed_max_ms", "nu_v_ms2", "gammadot0_rads",
-                 "chidot0_rads")
+                 "chidot0_rads", "elevon_trim_rad")
 
 
 @dataclass(frozen=True)
@@ -83,8 +84,11 @@ class GncSettings:
     alpha_gain_q_ref: float = 40.0e3  # [Pa] K_alpha scaled by q / q_ref below it (robust law 2)
     alpha_gain_floor: float = 0.25  # [-] smallest scale of K_alpha (robust law 2)
     alpha_error_max_ascent: float = 2.0 * DEG  # [rad] largest alpha_cmd - alpha in the ascent (robust law 3)
-    alpha_error_max_pull_up: float = 0.5 * DEG  # [rad] the same from the pull-up on (robust law 3)
+    alpha_error_max_pull_up: float = 1.0 * DEG  # [rad] the same from the pull-up on (robust law 3)
     tvc_saturation_margin: float = 0.5 * DEG  # [rad] TVC this close to its limit counts as saturated (law 4)
+    elevon_trim_share: float = 0.6  # [-] and mean elevon beyond this share of its limit: authority spent (law 4)
+    elevon_trim_max: float = 5.0 * DEG  # [rad] largest elevon trim deflection of the allocation (law 6); 0: off
+    pull_up_speed_min: float = 7650.0  # [m/s] inertial speed before the pull-up may begin (law 7, thesis ch. 9)
 
     def __post_init__(self):
         if self.control_law not in CONTROL_LAWS:
@@ -121,6 +125,9 @@ def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cuto
     g[G_Q_SCHEDULE_REF], g[G_GAIN_FLOOR] = s.alpha_gain_q_ref, s.alpha_gain_floor
     g[G_ALPHA_ERROR_ASCENT], g[G_ALPHA_ERROR_PULL_UP] = s.alpha_error_max_ascent, s.alpha_error_max_pull_up
     g[G_TVC_MARGIN] = s.tvc_saturation_margin
+    g[G_ELEVON_TRIM_SHARE] = s.elevon_trim_share
+    g[G_PULL_UP_SPEED_MIN] = s.pull_up_speed_min
+    g[G_ELEVON_TRIM_MAX] = s.elevon_trim_max
     gamma_nodes = np.asarray(gamma_nodes, dtype=float)
     alpha_nodes = np.asarray(alpha_nodes, dtype=float)
     if gamma_nodes.shape != (N_GAMMA_NODES,) or alpha_nodes.shape != (N_ALPHA_NODES,):

@@ -28,7 +28,23 @@ exists, from the failure mechanisms measured on the thesis laws (docs/control_ro
    at its limit the pitch moment is no longer trimmed; moving alpha further in the direction that
    grows the untrimmed moment loses the vehicle (thesis Fig 9.29). The alpha command is then held
    at the current alpha in that direction (anti-windup of the outer loop), and released as soon as
-   the thrust vector leaves the limit.
+   the thrust vector leaves the limit, or the elevons regain authority.
+5. **Neutral surfaces in the coast** (:func:`neutral_surface`). The thesis commands only the RCS after
+   the cut-off and leaves the elevons and rudder at their last deflection (seen: -9 deg); an ascent
+   that falls back meets the rising q with that deflection and ends on an alpha limit instead of on
+   its energy. The surfaces are driven back to zero at the deflection rate limit.
+6. **Trim allocation** (trim.allocated_elevon_trim_moment): the trim moment is split between the
+   thrust vector and the elevons to minimise thrust cosine loss plus elevon trim drag.
+7. **Minimum pull-up speed** (:func:`pull_up_allowed`), the recommendation of thesis chapter 9: the
+   pull-up waits until the inertial speed can carry the vehicle to 120 km. Until then the ascent
+   law keeps following gamma_6 along the dynamic-pressure / heat-flux speed limit, so the vehicle
+   climbs slowly while it accelerates. An ascent that pulls up too slow reaches an apogee below
+   120 km and falls back into the atmosphere at several hundred kPa, where no 10 Hz control holds
+   it (the Table 5.11 alpha limit ends it); one that cannot reach the speed burns to its empty mass
+   instead, an ending on energy. The example vector pulls up at 7.67 km/s (inertial) and reaches
+   orbit; moved 1 km lower it pulls up at 7.56 km/s and falls back: the default is 7.65 km/s.
+   For a near-horizontal ellipse from 48 km to 120 km the perigee speed is 7.90 km/s; the thrust
+   during the pull-up supplies the difference.
 """
 
 import math
@@ -61,15 +77,20 @@ def limited_alpha_command(alpha, alpha_target, max_error):
 
 
 @njit(cache=True)
-def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin, dcm_dalpha_sign):
+def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin, dcm_dalpha_sign, elevon,
+                            elevon_spent):
     """Alpha command with the outer loop's anti-windup at thrust-vector saturation (hedge 4).
 
     ``elevation`` is the thrust elevation after this instant's trim; ``dcm_dalpha_sign`` the sign of
     d(M_y natural)/d alpha (+1: alpha up pitches the nose up). A positive elevation pitches the nose
     down (trim.tvc_pitch_effectiveness), so at +limit the vehicle lacks nose-down moment and an alpha
     change that adds nose-up moment (sign(d alpha) = dcm_dalpha_sign) is held; at -limit the opposite.
+    The elevons (mean deflection ``elevon``) carry the rest of the trim through the rate INDI, so the
+    alpha command is held only once they too are spent (|elevon| >= ``elevon_spent``): holding it at
+    the first thrust-vector saturation would cancel the pull-up (seen: alpha 1.3 instead of 3.4 deg,
+    the ascent falls back from 100 km).
     """
-    if abs(elevation) < elevation_limit - margin:
+    if abs(elevation) < elevation_limit - margin or abs(elevon) < elevon_spent:
         return alpha_cmd
     step = alpha_cmd - alpha
     lacking = 1.0 if elevation > 0.0 else -1.0  # +1: nose-up moment in excess
@@ -87,3 +108,15 @@ def natural_pitch_moment_slope(cm_plus, cm_minus, delta_alpha, cl_alpha, alpha, 
     difference (cm_plus - cm_minus) / (2 delta_alpha) of the tabulated Cm.
     """
     return c_ref * (cm_plus - cm_minus) / (2.0 * delta_alpha) + x_cg * cl_alpha * math.cos(alpha)
+
+
+@njit(cache=True)
+def neutral_surface(deflection, max_step):
+    """Deflection one update closer to zero, by at most ``max_step`` (robust law 5)."""
+    return deflection - min(max(deflection, -max_step), max_step)
+
+
+@njit(cache=True)
+def pull_up_allowed(inertial_speed, speed_min):
+    """True when the inertial speed [m/s] has reached the minimum pull-up speed (robust law 7)."""
+    return inertial_speed >= speed_min

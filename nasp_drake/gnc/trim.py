@@ -24,3 +24,27 @@ def tvc_pitch_effectiveness(thrust, elevation, x_cg, cot_aft_of_mrc):
     the nose down.
     """
     return (x_cg - cot_aft_of_mrc) * thrust * math.cos(elevation)
+
+
+@njit(cache=True)
+def allocated_elevon_trim_moment(moment, thrust, thrust_arm, dynamic_pressure, s_ref, c_ref, elevon_cm_delta,
+                                 elevon_drag_k, elevon_trim_max):
+    """Share of a trim moment [N m] given to the elevons, the rest to the thrust vector (robust law 6, issue 12).
+
+    Minimises thrust cosine loss plus elevon trim drag, T (1 - cos eps) + q S k delta^2, subject to
+    the moment balance M_T + M_e = ``moment``, with eps = M_T / (T l) (l = ``thrust_arm``) and
+    delta = M_e / (q S c Cm_delta) (``elevon_cm_delta``: both elevons together, per rad, lift transfer
+    included). To second order, T eps^2 / 2 + q S k delta^2 = a M_T^2 + b M_e^2 with a = 1 / (2 T l^2),
+    b = k / (q S c^2 Cm_delta^2), whose minimum is M_e = moment a / (a + b). Priority to control: the
+    elevons' trim deflection is capped at ``elevon_trim_max`` so the rate loop keeps its authority; the
+    thrust vector takes the rest (and its own rate and position limits act as anti-windup in the
+    stage). Zero (all to the thrust vector, the thesis) where either has no effectiveness.
+    """
+    qsc = dynamic_pressure * s_ref * c_ref * elevon_cm_delta
+    if thrust <= 0.0 or abs(thrust_arm) < 1e-9 or abs(qsc) < 1e-9 or elevon_drag_k < 0.0:
+        return 0.0
+    a = 1.0 / (2.0 * thrust * thrust_arm * thrust_arm)
+    b = elevon_drag_k / (dynamic_pressure * s_ref * c_ref * c_ref * elevon_cm_delta * elevon_cm_delta)
+    share = moment * a / (a + b)
+    cap = abs(qsc) * elevon_trim_max
+    return min(max(share, -cap), cap)

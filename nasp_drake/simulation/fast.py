@@ -103,7 +103,7 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, met
     for i in range(n_steps):
         if i % steps_per_update == 0:
             M.environment_kernel(x, params, env)
-            phase = phase_for(phase, env[M.E_ALTITUDE], gnc)
+            phase = phase_for(phase, env[M.E_ALTITUDE], gnc, np.sqrt(x[3] ** 2 + x[4] ** 2 + x[5] ** 2))
             gnc_update(t, x, u, phase, params, gnc, meta, axes, limits, values, aero_tid, prop_tid, mass_table, gtid,
                        u_new, cmd)
             u[:] = u_new

@@ -42,7 +42,7 @@ class PhaseManager(LeafSystem):
         x = self._state_port.Eval(context)
         altitude = np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2) - self._params[M.P_R_EARTH]
         stored = int(context.get_discrete_state(self._phase_state).get_value()[0])
-        return chain.phase_for(stored, altitude, self._gnc)
+        return chain.phase_for(stored, altitude, self._gnc, np.sqrt(x[3] ** 2 + x[4] ** 2 + x[5] ** 2))
 
     def _calc_phase(self, context, output: BasicVector):
         output.SetAtIndex(0, float(self._phase(context)))
