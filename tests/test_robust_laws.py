@@ -104,8 +104,9 @@ def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():
         return (moment - me) ** 2 * a + me ** 2 * b
     assert cost(m_e) < cost(0.98 * m_e) and cost(m_e) < cost(1.02 * m_e) and cost(m_e) < cost(0.0)
     # the elevons' trim deflection is capped: |M_e| <= q S c |Cm_delta| delta_max
-    capped = allocated_elevon_trim_moment(moment, T, l, q, s, c, cmd, k, 0.5 * DEG)
-    assert capped == pytest.approx(q * s * c * 0.5 * 0.5 * DEG)
+    assert m_e < q * s * c * 0.5 * 0.5 * DEG  # (uncapped at 0.5 deg)
+    capped = allocated_elevon_trim_moment(moment, T, l, q, s, c, cmd, k, 0.2 * DEG)
+    assert capped == pytest.approx(q * s * c * 0.5 * 0.2 * DEG)
     # engine off or no dynamic pressure: all to the thrust vector (the thesis)
     assert allocated_elevon_trim_moment(moment, 0.0, l, q, s, c, cmd, k, 1.0) == 0.0
     assert allocated_elevon_trim_moment(moment, T, l, 0.0, s, c, cmd, k, 1.0) == 0.0
