@@ -170,6 +170,11 @@ class RunConfig:
     bound_overrides: dict = dataclasses.field(default_factory=dict)
     target_raan_deg: float | None = None
     tables: str = str(DEFAULT_TABLE_DIR)
+    control_law: str = "robust"  # GncSettings.control_law: "robust" (issue 12) or "thesis" (chapter 6 as printed)
+    # masses: a mission.MASS_PRESETS name; chapter 8's by default, as the optimiser reproduces chapter 8's results
+    mass_preset: str = "thesis-ch8"
+    take_off_mass_kg: float | None = None  # [kg] overrides the preset's take-off mass
+    empty_mass_kg: float | None = None  # [kg] overrides the preset's empty mass
     quiet: bool = False
     failure_rule: str = "strict"  # gnc.objectives.FAILURE_RULES: "strict" (default) or "thesis" (eq 5.14)
     mock_decision_vector: str | None = None  # JSON decision vector of the lateral mock run (default: Table 8.13 centre)
@@ -189,7 +194,8 @@ def _check_types(values: dict, source: str):
     for key in ("population", "generations"):
         if key in values and not is_int(values[key]):
             fail(key, "a whole number")
-    for key in ("algorithm", "bounds", "tables", "out", "failure_rule", "mock_decision_vector"):
+    for key in ("algorithm", "bounds", "tables", "out", "failure_rule", "mock_decision_vector", "control_law",
+                "mass_preset"):
         if key in values and not isinstance(values[key], str):
             fail(key, "a string")
     for key in ("lateral", "quiet"):
@@ -204,6 +210,9 @@ def _check_types(values: dict, source: str):
         fail("launch_times", "a non-empty list of numbers [s], e.g. launch_times = [0, 3600]")
     if values.get("target_raan_deg") is not None and not is_num(values["target_raan_deg"]):
         fail("target_raan_deg", "a number [deg]")
+    for key in ("take_off_mass_kg", "empty_mass_kg"):
+        if values.get(key) is not None and not is_num(values[key]):
+            fail(key, "a number [kg]")
     if "bound_overrides" in values and not isinstance(values["bound_overrides"], dict):
         fail("bound_overrides", "a table of name = [lower, upper]")
 
@@ -220,6 +229,18 @@ def validate_config(config: RunConfig):
         raise OptimizeError(f"algorithm must be moead or moead_gen, got {config.algorithm!r}")
     if config.failure_rule not in FAILURE_RULES:
         raise OptimizeError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {config.failure_rule!r}")
+    if config.control_law not in ("robust", "thesis"):
+        raise OptimizeError(f"control law must be robust or thesis, got {config.control_law!r}")
+    for key in ("take_off_mass_kg", "empty_mass_kg"):
+        value = getattr(config, key)
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise OptimizeError(f"--{key.replace('_', '-')} must be a positive number of kg, got {value!r}")
+    try:
+        take_off, empty = run_masses(config)
+    except ValueError as exc:
+        raise OptimizeError(f"--mass-preset: {exc}") from None
+    if not empty < take_off:
+        raise OptimizeError(f"the take-off mass ({take_off:g} kg) must exceed the empty mass ({empty:g} kg)")
     bad_seeds = [s for s in config.seeds if not 0 <= s < 2 ** 32]
     if bad_seeds:
         raise OptimizeError(f"seeds must lie in [0, 2^32) (pygmo's unsigned seeds), got {bad_seeds}")
@@ -399,7 +420,11 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         meta["finished_unix"] = None
         _atomic_write_text(run_json, json.dumps(meta, indent=2) + "\n")
     else:
-        base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule)
+        from .gnc.config import GncSettings
+        take_off, empty = run_masses(config)
+        base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule,
+                              settings=GncSettings(control_law=config.control_law),
+                              take_off_mass_kg=take_off, empty_mass_kg=empty)
         if config.lateral:
             if config.target_raan_deg is not None:
                 target_raan, source = math.radians(config.target_raan_deg), "given (--target-raan-deg)"
@@ -430,7 +455,11 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         meta = {"config": dataclasses.asdict(config), "launch_time_s": launch_time, "seed": seed,
                 "target_orbit": {**{k: float(v) for k, v in scenario.target._asdict().items()}, "raan_rad": target_raan,
                                  "raan_deg": math.degrees(target_raan), "raan_source": source},
-                "failure_rule": config.failure_rule, "run_key": run_key(config, launch_time, seed),
+                "failure_rule": config.failure_rule, "control_law": config.control_law,
+                "masses": {"preset": config.mass_preset, "take_off_mass_kg": scenario.take_off_mass_kg,
+                           "empty_mass_kg": scenario.empty_mass_kg,
+                           "presets": {k: dataclasses.asdict(v) for k, v in _mass_presets().items()}},
+                "run_key": run_key(config, launch_time, seed),
                 "code_fingerprint": _fingerprints(config.tables),
                 "versions": _versions(), "started_unix": time.time(), "finished_unix": None,
                 "decision_names": list(problem.names)}
@@ -532,6 +561,12 @@ def _parse(argv):
                         help="which ascents are penalised: strict (default: not reaching the target altitude or a "
                              "Table 8.6 limit broken by > 2 %%) or thesis (eq 5.14)")
     parser.add_argument("--tables", help="directory of the vehicle tables")
+    parser.add_argument("--control-law", choices=("robust", "thesis"),
+                        help="G&C laws: robust (default, issue 12) or thesis (chapter 6 as printed)")
+    parser.add_argument("--mass-preset", help="take-off and empty mass: thesis-ch8 (default: 133,800 / 58,968 kg, "
+                        "thesis Tables 8.4-8.5, the masses of the chapter-8 results) or thesis-ch4 (136,079 / 59,968 kg)")
+    parser.add_argument("--take-off-mass-kg", type=float, help="take-off mass [kg] (overrides the preset)")
+    parser.add_argument("--empty-mass-kg", type=float, help="empty mass [kg] (overrides the preset)")
     parser.add_argument("--quiet", action="store_true", default=None, help="no progress output")
     # --- scale-out (issue 14, nasp_drake/scaleout.py, docs/scaleout.md): where the runs and batches go;
     # not part of the configuration (the results do not depend on it), so --resume may change it
@@ -546,7 +581,22 @@ def _parse(argv):
 
 #: the settings a flag can give (RunConfig field = argparse dest)
 _FLAG_KEYS = ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
-              "target_raan_deg", "tables", "quiet", "failure_rule", "mock_decision_vector")
+              "target_raan_deg", "tables", "quiet", "failure_rule", "mock_decision_vector", "control_law",
+              "mass_preset", "take_off_mass_kg", "empty_mass_kg")
+
+
+def _mass_presets():
+    from .mission import MASS_PRESETS
+    return MASS_PRESETS
+
+
+def run_masses(config: RunConfig) -> tuple[float, float]:
+    """(take-off, empty) mass [kg] of a campaign: the preset, with the explicit overrides."""
+    from .mission import mass_preset
+    preset = mass_preset(config.mass_preset)
+    take_off = preset.take_off_mass_kg if config.take_off_mass_kg is None else float(config.take_off_mass_kg)
+    empty = preset.empty_mass_kg if config.empty_mass_kg is None else float(config.empty_mass_kg)
+    return take_off, empty
 
 
 def config_from_args(parser, args) -> tuple[RunConfig, bool]:

@@ -27,7 +27,8 @@ from .attitude import (body_rate_command, indi_increment, limit_command, pull_up
 from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates, velocity_virtual_control,
                        wrap_angle)
 from . import reference as R
-from .trim import tvc_pitch_effectiveness, trim_increment
+from . import robust as RB
+from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness, trim_increment
 
 #: Near the highest latitude of the target orbit (inertial heading within 10 deg of east) the heading law
 #: of eqs 5.24-5.29 becomes ill-conditioned: its reference heading changes ever faster with latitude and
@@ -62,13 +63,20 @@ def heading_reference(altitude, latitude, gnc, equatorial_surface_speed):
 
 
 @njit(cache=True)
-def phase_for(previous_phase, altitude, gnc):
-    """Latched phase: ascent below the pull-up altitude, pull-up to cut-off, then coast (thesis Fig 6.9)."""
+def phase_for(previous_phase, altitude, gnc, inertial_speed):
+    """Latched phase: ascent below the pull-up altitude, pull-up to cut-off, then coast (thesis Fig 6.9).
+
+    With the robust law the pull-up also waits for the inertial speed of robust.pull_up_allowed
+    (the minimum pull-up speed that thesis chapter 9 recommends).
+    """
     phase = C.PHASE_ASCENT
     if altitude >= gnc[C.G_H_CUTOFF]:
         phase = C.PHASE_COAST
     elif altitude >= gnc[C.G_H_PULL_UP]:
         phase = C.PHASE_PULL_UP
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and not RB.pull_up_allowed(inertial_speed,
+                                                                           gnc[C.G_PULL_UP_SPEED_MIN]):
+            phase = C.PHASE_ASCENT  # issue 12, robust law 7: minimum pull-up speed
     return max(phase, previous_phase)
 
 
@@ -244,6 +252,7 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
     env, loads, fs = ev.env, ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
+    cmd_out[C.C_ELEVON_TRIM] = 0.0
     if phase == C.PHASE_COAST:
         return
     mach, qdyn, alpha = loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_ALPHA]
@@ -278,10 +287,42 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
         u_out[M.U_CANARD] = 0.0  # retracted above Mach 0.9
         eps = u_in[M.U_THRUST_ELEVATION]
         qdot0 = (m_pitch + loads[M.L_M_THRUST + 1] + gyro) / iyy
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and gnc[C.G_ELEVON_TRIM_MAX] > 0.0:  # issue 12, robust law 6
+            m_elevon, elevon_trim = robust_elevon_trim(-(m_pitch + gyro), loads, u_in, params, gnc, veh, point)
+            cmd_out[C.C_ELEVON_TRIM] = elevon_trim
+            qdot0 += m_elevon / iyy  # the thrust vector trims the rest; the rate INDI puts the elevons there
         dm = tvc_pitch_effectiveness(loads[M.L_THRUST], eps, x_cg, params[M.P_COT_AFT_OF_MRC])
         target = eps + trim_increment(qdot0, iyy, dm)
         u_out[M.U_THRUST_ELEVATION] = limit_command(eps, target, gnc[C.G_MAX_STEP], -gnc[C.G_TVC_LIMIT],
                                                     gnc[C.G_TVC_LIMIT])
+
+
+@njit(cache=True)
+def robust_elevon_trim(moment, loads, u_in, params, gnc, veh, point):
+    """(elevon share of the trim moment [N m], its elevon deflection [rad]) of robust law 6 (trim.allocated_...).
+
+    Cm_delta of both elevons with the lift transfer (eq 6.31-6.32) at their current deflections; the
+    trim-drag curvature k from the secant of the tabulated elevon CD over 5 deg towards the trim side.
+    ``point`` is located at the instant's (Mach, alpha).
+    """
+    alpha, qdyn, x_cg = loads[M.L_ALPHA], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_X_CG]
+    s_ref, c_ref = params[M.P_S_REF], params[M.P_C_REF]
+    sa, ca = math.sin(alpha), math.cos(alpha)
+    cm_delta = 0.0
+    for s, d in ((V.S_ELEVON_LEFT, u_in[M.U_ELEVON_LEFT]), (V.S_ELEVON_RIGHT, u_in[M.U_ELEVON_RIGHT])):
+        cz = (-V.surface_value_at(veh, point, s, V.SC_DCD_DDELTA, d) * sa
+              - V.surface_value_at(veh, point, s, V.SC_DCL_DDELTA, d) * ca)
+        cm_delta += V.surface_value_at(veh, point, s, V.SC_DCM_DDELTA, d) - cz * x_cg / c_ref
+    if abs(cm_delta) < 1e-9 or qdyn <= 0.0:
+        return 0.0, 0.0
+    d0 = 5.0 * C.DEG * (1.0 if moment * cm_delta >= 0.0 else -1.0)
+    k = (V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CD, d0)
+         - V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CD, 0.0)
+         + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CD, d0)
+         - V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CD, 0.0)) / (d0 * d0)
+    m_elevon = allocated_elevon_trim_moment(moment, loads[M.L_THRUST], loads[M.L_X_CG] - params[M.P_COT_AFT_OF_MRC],
+                                            qdyn, s_ref, c_ref, cm_delta, max(k, 0.0), gnc[C.G_ELEVON_TRIM_MAX])
+    return m_elevon, m_elevon / (qdyn * s_ref * c_ref * cm_delta)
 
 
 @njit(cache=True)
@@ -318,8 +359,17 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
             V.point_locate_canard(veh, point, mach, u_in[M.U_CANARD], alpha)
             cl_alpha += V.canard_value(veh, point, V.CA_DCL_DALPHA)
         cmd_out[C.C_GAMMA_REF] = gamma_ref
-        cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot0, cl_alpha, qdyn, params[M.P_S_REF], mass, speed,
-                                            fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
+        gdot_inverted = gdot0
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 1: hedge the elevon lift out
+            trim = cmd_in[C.C_ELEVON_TRIM]  # the lift of the allocated elevon trim (law 6) stays in
+            gdot_inverted = RB.hedged_flight_path_rate(gdot0, qdyn * params[M.P_S_REF] * (
+                V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CL, u_in[M.U_ELEVON_LEFT])
+                + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CL, u_in[M.U_ELEVON_RIGHT])
+                - V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CL, trim)
+                - V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CL, trim)),
+                mass, speed, fs[FS_BANK])
+        cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot_inverted, cl_alpha, qdyn, params[M.P_S_REF], mass,
+                                            speed, fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
         inclination_cmd = R.commanded_inclination(altitude, gnc[C.G_TARGET_INCLINATION], gnc[C.G_H_PULL_UP],
                                                   gnc[C.G_DELTA_I0], gnc[C.G_STEEPNESS], gnc[C.G_X_HALF])
         near_vertex = abs(math.cos(inclination_cmd) / math.cos(lat)) > NEAR_VERTEX_SIN_HEADING
@@ -343,6 +393,31 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
         cmd_out[C.C_HEADING_REF] = chi
         cmd_out[C.C_ALPHA_CMD] = 0.0
         cmd_out[C.C_BANK_CMD] = 0.0
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase != C.PHASE_COAST:  # issue 12, robust laws 3 and 4
+        cmd_out[C.C_ALPHA_CMD] = robust_alpha_command(phase, cmd_out[C.C_ALPHA_CMD], loads, u_in, params, gnc, veh,
+                                                      ev.point)
+
+
+@njit(cache=True)
+def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point):
+    """Robust laws 3 (alpha reference limiter) and 4 (thrust-vector saturation hedge) of gnc.robust.
+
+    ``point`` is located at the instant's (Mach, alpha)."""
+    mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
+    max_error = gnc[C.G_ALPHA_ERROR_ASCENT] if phase == C.PHASE_ASCENT else gnc[C.G_ALPHA_ERROR_PULL_UP]
+    cmd = RB.limited_alpha_command(alpha, alpha_cmd, max_error)
+    eps = u_in[M.U_THRUST_ELEVATION]
+    if mach > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
+        da = 0.25 * C.DEG
+        slope = RB.natural_pitch_moment_slope(
+            V.basic_value_at_alpha(veh, point, V.B_CM, alpha + da),
+            V.basic_value_at_alpha(veh, point, V.B_CM, alpha - da), da,
+            V.basic_value(veh, point, V.B_DCL_DALPHA), alpha, loads[M.L_X_CG], params[M.P_C_REF])
+        elevon = 0.5 * (u_in[M.U_ELEVON_LEFT] + u_in[M.U_ELEVON_RIGHT])
+        cmd = RB.saturation_hedged_alpha(alpha, cmd, eps, gnc[C.G_TVC_LIMIT], gnc[C.G_TVC_MARGIN],
+                                         1.0 if slope >= 0.0 else -1.0, elevon,
+                                         gnc[C.G_ELEVON_TRIM_SHARE] * gnc[C.G_ELEVON_LIMIT])
+    return cmd
 
 
 @njit(cache=True)
@@ -385,6 +460,8 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd
         kb, ka, ks = gnc[C.G_K_BANK_1], gnc[C.G_K_ALPHA_1], gnc[C.G_K_BETA_1]
     else:
         kb, ka, ks = gnc[C.G_K_BANK_2], gnc[C.G_K_ALPHA_2], gnc[C.G_K_BETA_2]
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase == C.PHASE_ASCENT:  # issue 12, robust law 2: K_alpha(q)
+        ka = RB.q_scheduled_gain(ka, loads[M.L_DYNAMIC_PRESSURE], gnc[C.G_Q_SCHEDULE_REF], gnc[C.G_GAIN_FLOOR])
     alpha, beta, bank = loads[M.L_ALPHA], loads[M.L_BETA], fs[FS_BANK]
     nu_bank = kb * wrap_angle(cmd_in[C.C_BANK_CMD] - bank)
     nu_alpha = ka * (cmd_in[C.C_ALPHA_CMD] - alpha)
@@ -427,6 +504,9 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
         du = indi_increment(rcs_effectiveness(qdyn, s_ref, b_ref, c_ref), inertia, nu, omegadot0)
         for k in range(3):
             u_out[M.U_RCS_X + k] = u_in[M.U_RCS_X + k] + du[k]
+        if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 5: surfaces back to neutral
+            for k in (M.U_ELEVON_LEFT, M.U_ELEVON_RIGHT, M.U_RUDDER):
+                u_out[k] = RB.neutral_surface(u_in[k], gnc[C.G_MAX_STEP])
         return
     mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]

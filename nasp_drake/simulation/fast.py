@@ -12,6 +12,8 @@ commands (config.C_*).
 
 from typing import NamedTuple
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -149,7 +151,8 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
             evaluated = unbiased and i > 0
             if not evaluated:
                 M.environment_kernel(x, params, env)
-            phase = phase_for(phase, env[M.E_ALTITUDE], gnc)
+            phase = phase_for(phase, env[M.E_ALTITUDE], gnc, math.sqrt(x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2
+                                                                      + x[M.X_VELOCITY + 2] ** 2))
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
             u[:] = u_new
             for k in range(u.shape[0]):

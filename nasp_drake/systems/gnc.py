@@ -44,7 +44,8 @@ class PhaseManager(LeafSystem):
         r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
         altitude = np.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2) - self._params[M.P_R_EARTH]
         stored = int(context.get_discrete_state(self._phase_state).get_value()[0])
-        return chain.phase_for(stored, altitude, self._gnc)
+        speed = np.sqrt(x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2 + x[M.X_VELOCITY + 2] ** 2)
+        return chain.phase_for(stored, altitude, self._gnc, speed)
 
     def _calc_phase(self, context, output: BasicVector):
         output.SetAtIndex(0, float(self._phase(context)))

@@ -250,6 +250,14 @@ def basic_value(veh, point, k):
 
 
 @register_jitable
+def basic_value_at_alpha(veh, point, k, alpha):
+    """:func:`basic_value` at the located Mach and another ``alpha`` (the point itself is left as it is)."""
+    index, weight = point.index, point.weight
+    i, t = locate_alpha(veh.alpha, alpha, index[AP_ALPHA])
+    return bilinear(veh.basic, index[AP_MACH], weight[AP_MACH], i, t, k)
+
+
+@register_jitable
 def surface_value(veh, point, s, k):
     """Surface s (S_*), slot k (SC_*) at the located (Mach, its deflection, alpha)."""
     index, weight = point.index, point.weight
