@@ -50,7 +50,6 @@ import numpy as np
 from numba import njit
 
 from .environment.earth import G0
-from .frames import matrix_from_quaternion
 from .vehicle import model as M
 
 (B_IDEAL, B_THRUST_LOSS, B_DRAG, B_GRAVITY, B_ROTATION, B_THRUST_LOSS_INERTIAL, B_DRAG_INERTIAL,
@@ -73,15 +72,17 @@ def budget_rates(state, env, loads, omega_earth, out):
     model.E_* vector (J2 gravity in I).
     """
     mass = state[M.X_MASS]
-    c = matrix_from_quaternion(state[M.X_QUAT:M.X_QUAT + 4])
+    # C_I_B as nine floats (no allocation: this runs at every RK4 stage)
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = M.quaternion_matrix(
+        state[M.X_QUAT], state[M.X_QUAT + 1], state[M.X_QUAT + 2], state[M.X_QUAT + 3])
     fa_b0, fa_b1, fa_b2 = loads[M.L_F_AERO], loads[M.L_F_AERO + 1], loads[M.L_F_AERO + 2]
     ft_b0, ft_b1, ft_b2 = loads[M.L_F_THRUST], loads[M.L_F_THRUST + 1], loads[M.L_F_THRUST + 2]
-    fa0 = c[0, 0] * fa_b0 + c[0, 1] * fa_b1 + c[0, 2] * fa_b2
-    fa1 = c[1, 0] * fa_b0 + c[1, 1] * fa_b1 + c[1, 2] * fa_b2
-    fa2 = c[2, 0] * fa_b0 + c[2, 1] * fa_b1 + c[2, 2] * fa_b2
-    ft0 = c[0, 0] * ft_b0 + c[0, 1] * ft_b1 + c[0, 2] * ft_b2
-    ft1 = c[1, 0] * ft_b0 + c[1, 1] * ft_b1 + c[1, 2] * ft_b2
-    ft2 = c[2, 0] * ft_b0 + c[2, 1] * ft_b1 + c[2, 2] * ft_b2
+    fa0 = c00 * fa_b0 + c01 * fa_b1 + c02 * fa_b2
+    fa1 = c10 * fa_b0 + c11 * fa_b1 + c12 * fa_b2
+    fa2 = c20 * fa_b0 + c21 * fa_b1 + c22 * fa_b2
+    ft0 = c00 * ft_b0 + c01 * ft_b1 + c02 * ft_b2
+    ft1 = c10 * ft_b0 + c11 * ft_b1 + c12 * ft_b2
+    ft2 = c20 * ft_b0 + c21 * ft_b1 + c22 * ft_b2
     g0_, g1_, g2_ = env[M.E_GRAVITY], env[M.E_GRAVITY + 1], env[M.E_GRAVITY + 2]
     rx, ry, rz = state[M.X_POSITION], state[M.X_POSITION + 1], state[M.X_POSITION + 2]
     vx, vy, vz = state[M.X_VELOCITY], state[M.X_VELOCITY + 1], state[M.X_VELOCITY + 2]

@@ -96,3 +96,43 @@ def test_summary_closes_on_an_exact_budget():
     assert s["closure_inertial_rel"] == pytest.approx(0.0, abs=1e-12)
     assert s["closure_ground_rel"] == pytest.approx(0.0, abs=1e-12)
     assert s["final_inertial_speed_ms"] == pytest.approx(7600.0)
+
+
+def _example_run(path, duration_s, trajectory=False):
+    from nasp_drake.decision import Decision
+    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.simulation.runner import simulate
+
+    decision = Decision.from_json("examples/decision_t0_0_reaches_orbit.json")
+    return simulate(AscentScenario(duration_s=duration_s), decision, path=path, trajectory=trajectory)
+
+
+def test_both_paths_integrate_the_same_budget_and_it_closes():
+    """30 s of the example ascent on the TM data: the Drake path's DeltaVBudget states equal the fast
+    path's stage-weighted integrals, and ideal - losses + rotation + initial = the final speed."""
+    fast = _example_run("fast", 30.0, trajectory=True)
+    drake = _example_run("drake", 30.0)
+    names = list(B.BUDGET_NAMES)
+    a = np.array([fast.delta_v_budget[n] for n in names])
+    b = np.array([drake.delta_v_budget[n] for n in names])
+    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(drake.final_state, fast.final_state)
+    s = fast.delta_v_budget
+    assert s["dv_ideal_ms"] > 50.0  # the engine gave speed in 30 s
+    # RK4-consistent integrals: the budget closes to the integrator's accuracy, far below the 0.5 % asked
+    assert abs(s["closure_ground_rel"]) < 1e-6
+    assert abs(s["closure_inertial_rel"]) < 1e-6
+    assert s["dv_initial_ground_ms"] == pytest.approx(170.0, rel=1e-9)  # Table 5.12
+    # the trajectory carries the running budget; its last row is the final budget
+    assert fast.trajectory["dv_ideal_ms"].iloc[-1] == pytest.approx(s["dv_ideal_ms"], rel=1e-12)
+    assert fast.trajectory["dv_ideal_ms"].is_monotonic_increasing
+
+
+@pytest.mark.slow
+def test_budget_of_the_example_ascent_closes_after_circularisation():
+    r = _example_run("fast", 4000.0)
+    assert r.termination_reason == "target_altitude_reached"
+    s = r.delta_v_budget
+    assert abs(s["closure_ground_rel"]) < 5e-3 and abs(s["closure_inertial_rel"]) < 5e-3
+    assert s["dv_circularisation_ms"] != 0.0
+    assert s["final_inertial_speed_ms"] == pytest.approx(7836.0, abs=5.0)  # circular at 120 km after the burn

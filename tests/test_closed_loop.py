@@ -28,7 +28,7 @@ def test_diagram_and_fast_path_fly_the_same_closed_loop_ascent():
         sim = FixedStepRK4Simulator(d.diagram, d.create_context(x0, np.zeros(9)), dt=0.1, limits=termination_limits(),
                                     probe=d.probe, logger=d.log_row, log_every=50)
         result = sim.run(20.0)
-        code, steps, x, u, phase, maxima, log = fast.simulate_closed_loop(
+        code, steps, x, u, phase, maxima, log, budget = fast.simulate_closed_loop(
             x0, np.zeros(9), 0.1, 200, 1, params, gnc, VEHICLE.bundle, termination_limits(), 50, np.zeros(9))
         assert result.steps == steps
         scale = np.maximum(np.abs(result.state), 1.0)

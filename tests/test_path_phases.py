@@ -33,7 +33,7 @@ def ascent():
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
     gnc = decision.gnc(scenario.settings)
     n = int(round(scenario.duration_s / scenario.dt_s))
-    code, steps, x, u, phase, maxima, log = fast.simulate_closed_loop(
+    code, steps, x, u, phase, maxima, log, budget = fast.simulate_closed_loop(
         scenario.initial_vector(decision), np.zeros(M.U_SIZE), scenario.dt_s, n, 1, params, gnc, vehicle.bundle,
         scenario.limits(), 1, np.zeros(M.U_SIZE))
     return vehicle, decision, scenario, params, gnc, log
@@ -71,7 +71,7 @@ def test_drake_and_fast_path_agree_across_every_phase_change(ascent, event):
     u0 = log[k, fast.LOG_U:fast.LOG_CMD].copy()
     p = params.copy()
     p[M.P_EARTH_ANGLE_AT_T0] += p[M.P_OMEGA_EARTH] * t_start  # the Earth's orientation at the start instant
-    code, steps, x, u, phase, maxima, seg = fast.simulate_closed_loop(
+    code, steps, x, u, phase, maxima, seg, budget = fast.simulate_closed_loop(
         x0, u0, scenario.dt_s, SEGMENT_STEPS, 1, p, gnc, vehicle.bundle, scenario.limits(), 1, np.zeros(M.U_SIZE))
     assert steps == SEGMENT_STEPS
 

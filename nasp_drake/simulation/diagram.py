@@ -26,7 +26,8 @@ class PlantDiagram:
 
     def create_context(self, initial_state: np.ndarray, initial_actuators: np.ndarray | None = None):
         context = self.diagram.CreateDefaultContext()
-        context.SetContinuousState(np.asarray(initial_state, dtype=float))
+        # the plant's 14 states (other continuous states, such as the delta-V budget, start at zero)
+        self.plant.GetMyMutableContextFromRoot(context).SetContinuousState(np.asarray(initial_state, dtype=float))
         if initial_actuators is not None:
             hold_context = self.hold.GetMyMutableContextFromRoot(context)
             hold_context.SetDiscreteState(np.asarray(initial_actuators, dtype=float))
@@ -96,10 +97,19 @@ def build_open_loop_diagram(vehicle, params, actuators, period=GNC_PERIOD_S) -> 
 class AscentDiagram(PlantDiagram):
     """The closed-loop ascent Diagram: plant, environment, phase manager, the five G&C stages, hold."""
 
-    def __init__(self, diagram, plant, environment, hold, phase, stages):
+    def __init__(self, diagram, plant, environment, hold, phase, stages, budget=None):
         super().__init__(diagram, plant, environment, hold)
         self.phase = phase
         self.stages = stages
+        self.budget = budget
+
+    def plant_state(self, context) -> np.ndarray:
+        """The plant's 14 states (model.X_* layout) in ``context``."""
+        return self.plant.GetMyContextFromRoot(context).get_continuous_state_vector().CopyToVector()
+
+    def budget_integrals(self, context) -> np.ndarray:
+        """The delta-V budget integrals (budget.B_* layout) in ``context``."""
+        return self.budget.GetOutputPort("delta_v_budget").Eval(self.budget.GetMyContextFromRoot(context))
 
     def log_row(self, context) -> dict:
         row = super().log_row(context)
@@ -112,6 +122,9 @@ class AscentDiagram(PlantDiagram):
         row["heading_ref_deg"] = math.degrees(cmd[C.C_HEADING_REF])
         row["alpha_cmd_deg"] = math.degrees(cmd[C.C_ALPHA_CMD])
         row["bank_cmd_deg"] = math.degrees(cmd[C.C_BANK_CMD])
+        if self.budget is not None:
+            from ..budget import BUDGET_NAMES
+            row.update(zip(BUDGET_NAMES, map(float, self.budget_integrals(context))))
         return row
 
 
@@ -137,6 +150,11 @@ def build_ascent_diagram(vehicle, params, gnc, period=GNC_PERIOD_S, actuator_bia
         actuators_src, commands_src = stage.GetOutputPort("actuators_out"), stage.GetOutputPort("commands_out")
         stages.append(stage)
     builder.Connect(actuators_src, hold.get_input_port())
+    from ..systems.budget import DeltaVBudget
+    budget = builder.AddNamedSystem("delta_v_budget", DeltaVBudget(params[M.P_OMEGA_EARTH]))
+    builder.Connect(plant.GetOutputPort("state"), budget.GetInputPort("state"))
+    builder.Connect(environment.GetOutputPort("environment"), budget.GetInputPort("environment"))
+    builder.Connect(plant.GetOutputPort("loads"), budget.GetInputPort("loads"))
     diagram = builder.Build()
     diagram.set_name("nasp_ascent")
-    return AscentDiagram(diagram, plant, environment, hold, phase, stages)
+    return AscentDiagram(diagram, plant, environment, hold, phase, stages, budget)

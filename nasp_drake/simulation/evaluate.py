@@ -24,7 +24,8 @@ from ..mission import MISSION
 from ..orbit import cartesian_to_kepler_array
 from ..vehicle import model as M
 from ..vehicle.bundle import new_aero_point
-from .fast import LOG_CMD, LOG_SIZE, LOG_T, LOG_U, LOG_X, MAX_SIZE, simulate_closed_loop
+from .. import budget as B
+from .fast import LOG_BUDGET, LOG_CMD, LOG_SIZE, LOG_T, LOG_U, LOG_X, MAX_SIZE, simulate_closed_loop
 from .termination import REASONS, termination_limits
 
 
@@ -101,6 +102,8 @@ class AscentResult:
     max_axial_acceleration_g0: float
     trajectory: pd.DataFrame | None = field(default=None, repr=False)
     failure_reason: str = ""  # gnc.objectives.FAILURE_REASONS name, "" if the run did not fail
+    #: delta-V budget of the flight (nasp_drake.budget.budget_summary: terms, totals, closure) [m/s]
+    delta_v_budget: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("trajectory", "final_state")}
@@ -108,7 +111,15 @@ class AscentResult:
         return out
 
 
-def _result(decision, scenario, code, steps, x, maxima, trajectory=None) -> AscentResult:
+def budget_of(x0, x, integrals, obj) -> dict:
+    """The budget table of one flight: the integrals plus the circularisation of its objectives."""
+    from ..environment.earth import OMEGA_EARTH
+    circ = obj.circularisation
+    return B.budget_summary(integrals, x0, x, OMEGA_EARTH, circularisation_delta_v=(circ.delta_v if circ is not None else 0.0),
+                            velocity_after_circularisation=(circ.velocity_I if circ is not None else None))
+
+
+def _result(decision, scenario, code, steps, x, maxima, trajectory=None, budget=None, x0=None) -> AscentResult:
     # the Table 8.6 limits are the ones the guidance enforces (settings), so objective and guidance agree
     limits = (scenario.settings.dynamic_pressure_limit, scenario.settings.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
     obj = ascent_objectives(x[0:3], x[3:6], x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
@@ -116,9 +127,10 @@ def _result(decision, scenario, code, steps, x, maxima, trajectory=None) -> Asce
                             maxima=(float(maxima[0]), float(maxima[1]), float(maxima[2])), limits=limits,
                             rule=scenario.failure_rule)
     reason = REASONS[int(code)] if code != 0 else "duration_reached"
+    dv = budget_of(x0, x, budget, obj) if budget is not None and x0 is not None else {}
     return AscentResult(reason, steps * scenario.dt_s, obj.f1, obj.f2, obj.payload_mass, obj.failed, x.copy(),
                         {k: float(v) for k, v in obj.elements._asdict().items()}, float(maxima[0]), float(maxima[1]),
-                        float(maxima[2]), trajectory, failure_reason=obj.failure_reason)
+                        float(maxima[2]), trajectory, failure_reason=obj.failure_reason, delta_v_budget=dv)
 
 
 def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=False, log_every=10) -> AscentResult:
@@ -130,8 +142,9 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
     gnc = decision.gnc(scenario.settings)
     n_steps = int(round(scenario.duration_s / scenario.dt_s))
     bias = np.asarray(scenario.actuator_bias, dtype=float)
-    code, steps, x, u, phase, maxima, log = simulate_closed_loop(
-        scenario.initial_vector(decision), np.zeros(M.U_SIZE), scenario.dt_s, n_steps, 1, params, gnc,
+    x0 = scenario.initial_vector(decision)
+    code, steps, x, u, phase, maxima, log, budget = simulate_closed_loop(
+        x0, np.zeros(M.U_SIZE), scenario.dt_s, n_steps, 1, params, gnc,
         vehicle.bundle, scenario.limits(), log_every if trajectory else n_steps + 1, bias)
     df = None
     if trajectory:
@@ -139,7 +152,7 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
         env, loads, fc = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(FC_SIZE)
         point = new_aero_point()
         for rec in log:
-            t, xs, us, cmd = rec[LOG_T], rec[LOG_X:LOG_U], rec[LOG_U:LOG_CMD], rec[LOG_CMD:LOG_SIZE]
+            t, xs, us, cmd = rec[LOG_T], rec[LOG_X:LOG_U], rec[LOG_U:LOG_CMD], rec[LOG_CMD:LOG_BUDGET]
             M.environment_kernel(xs, params, env)
             M.vehicle_loads(xs, us + bias, env, params, vehicle.bundle, point, loads)
             flight_condition(t, xs, env, loads, params, fc)
@@ -149,9 +162,10 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
             row["heading_ref_deg"] = math.degrees(cmd[C.C_HEADING_REF])
             row["alpha_cmd_deg"] = math.degrees(cmd[C.C_ALPHA_CMD])
             row["bank_cmd_deg"] = math.degrees(cmd[C.C_BANK_CMD])
+            row.update(zip(B.BUDGET_NAMES, map(float, rec[LOG_BUDGET:LOG_SIZE])))
             rows.append(row)
         df = pd.DataFrame(rows)
-    return _result(decision, scenario, code, steps, x, maxima, df)
+    return _result(decision, scenario, code, steps, x, maxima, df, budget=budget, x0=x0)
 
 
 @njit(parallel=True, cache=True)
@@ -161,14 +175,16 @@ def _batch(x0s, gncs, params_all, dt, n_steps, veh, term, bias):
     steps = np.zeros(n, dtype=np.int64)
     finals = np.empty_like(x0s)
     maxima = np.empty((n, MAX_SIZE))
+    budgets = np.empty((n, B.B_SIZE))
     for i in prange(n):
-        code, st, x, u, phase, mx, log = simulate_closed_loop(
+        code, st, x, u, phase, mx, log, bud = simulate_closed_loop(
             x0s[i], np.zeros(M.U_SIZE), dt, n_steps, 1, params_all[i], gncs[i], veh, term, n_steps + 1, bias)
         codes[i] = code
         steps[i] = st
         finals[i] = x
         maxima[i] = mx
-    return codes, steps, finals, maxima
+        budgets[i] = bud
+    return codes, steps, finals, maxima, budgets
 
 
 #: ascents handed to a thread at a time: ascents differ in length by 100x (a failure after 30 s against an
@@ -190,6 +206,7 @@ def evaluate_batch(decisions, scenario: AscentScenario, vehicle, lateral=False) 
     params_all = np.array([vehicle.params(scenario.initial_conditions(d).earth_rotation_angle()) for d in decisions])
     n_steps = int(round(scenario.duration_s / scenario.dt_s))
     with numba.parallel_chunksize(BATCH_CHUNK_SIZE):
-        codes, steps, finals, maxima = _batch(x0s, gncs, params_all, scenario.dt_s, n_steps, vehicle.bundle,
+        codes, steps, finals, maxima, budgets = _batch(x0s, gncs, params_all, scenario.dt_s, n_steps, vehicle.bundle,
                                               scenario.limits(), np.asarray(scenario.actuator_bias, dtype=float))
-    return [_result(d, scenario, codes[i], steps[i], finals[i], maxima[i]) for i, d in enumerate(decisions)]
+    return [_result(d, scenario, codes[i], steps[i], finals[i], maxima[i], budget=budgets[i], x0=x0s[i])
+            for i, d in enumerate(decisions)]

@@ -7,7 +7,11 @@ runs the G&C chain (gnc.chain.gnc_update) at each update instant. The vehicle is
 chain.Evaluation): the per-step kernels allocate nothing.
 
 Log rows (``LOG_*`` layout): time, state (model.X_*), held actuator commands (model.U_*), G&C
-commands (config.C_*).
+commands (config.C_*), the delta-V budget so far (budget.B_*).
+
+The delta-V budget (nasp_drake.budget, thesis eqs 8.3-8.8) is integrated with the state: its rates
+are evaluated at the four RK4 stages from the same loads and combined with the same weights, as
+the Drake path integrates them as the continuous state of its DeltaVBudget system.
 """
 
 from typing import NamedTuple
@@ -17,6 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .. import budget as B
 from ..gnc import config as C
 from ..gnc.chain import gnc_update, new_evaluation, phase_for
 from ..vehicle import bundle as V
@@ -28,7 +33,8 @@ LOG_T = 0
 LOG_X = 1
 LOG_U = LOG_X + M.X_SIZE
 LOG_CMD = LOG_U + M.U_SIZE
-LOG_SIZE = LOG_CMD + C.C_SIZE
+LOG_BUDGET = LOG_CMD + C.C_SIZE
+LOG_SIZE = LOG_BUDGET + B.B_SIZE
 #: open-loop log rows: time and state
 OPEN_LOOP_LOG_SIZE = LOG_U
 
@@ -44,12 +50,13 @@ class StepScratch(NamedTuple):
     env: np.ndarray  # (E_SIZE)
     loads: np.ndarray  # (L_SIZE)
     point: V.AeroPoint
+    kb: np.ndarray  # (4, B_SIZE) stage rates of the delta-V budget
 
 
 @njit(cache=True)
 def new_step_scratch():
     return StepScratch(np.zeros((4, M.X_SIZE)), np.zeros(M.X_SIZE), np.zeros(M.E_SIZE), np.zeros(M.L_SIZE),
-                       V.new_aero_point_kernel())
+                       V.new_aero_point_kernel(), np.zeros((4, B.B_SIZE)))
 
 
 @njit(cache=True)
@@ -60,23 +67,31 @@ def state_derivative(x, u, params, veh, env, point, loads, out):
 
 
 @njit(cache=True)
-def rk4_step(x, u, dt, params, veh, work, x_new):
-    """One classical RK4 step of the plant with the actuators u held (work: a StepScratch)."""
+def rk4_step(x, u, dt, params, veh, work, x_new, budget):
+    """One classical RK4 step of the plant with the actuators u held (work: a StepScratch); the delta-V
+    budget integrals ``budget`` (budget.B_*) advance with the same stages and weights."""
     k1, k2, k3, k4, xs = work.k[0], work.k[1], work.k[2], work.k[3], work.xs
-    env, point, loads = work.env, work.point, work.loads
+    env, point, loads, kb = work.env, work.point, work.loads, work.kb
+    omega = params[M.P_OMEGA_EARTH]
     n = x.shape[0]
     state_derivative(x, u, params, veh, env, point, loads, k1)
+    B.budget_rates(x, env, loads, omega, kb[0])
     for i in range(n):
         xs[i] = x[i] + 0.5 * dt * k1[i]
     state_derivative(xs, u, params, veh, env, point, loads, k2)
+    B.budget_rates(xs, env, loads, omega, kb[1])
     for i in range(n):
         xs[i] = x[i] + 0.5 * dt * k2[i]
     state_derivative(xs, u, params, veh, env, point, loads, k3)
+    B.budget_rates(xs, env, loads, omega, kb[2])
     for i in range(n):
         xs[i] = x[i] + dt * k3[i]
     state_derivative(xs, u, params, veh, env, point, loads, k4)
+    B.budget_rates(xs, env, loads, omega, kb[3])
     for i in range(n):
         x_new[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    for j in range(B.B_SIZE):
+        budget[j] = budget[j] + dt / 6.0 * (kb[0, j] + 2.0 * kb[1, j] + 2.0 * kb[2, j] + kb[3, j])
 
 
 @njit(cache=True)
@@ -88,6 +103,7 @@ def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log
     env = np.empty(M.E_SIZE)
     loads = np.empty(M.L_SIZE)
     point = V.new_aero_point_kernel()
+    budget = np.zeros(B.B_SIZE)  # integrated along, not returned: the plant checks have no budget
     n_log = n_steps // log_every + 2
     log = np.empty((n_log, OPEN_LOOP_LOG_SIZE))
     log[0, LOG_T] = 0.0
@@ -96,7 +112,7 @@ def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log
     code = RUNNING
     steps = 0
     for i in range(n_steps):
-        rk4_step(x, u, dt, params, veh, work, x_new)
+        rk4_step(x, u, dt, params, veh, work, x_new, budget)
         x[:] = x_new
         steps += 1
         t = steps * dt
@@ -118,8 +134,8 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     """Closed-loop ascent: at each update instant the G&C chain (gnc.chain.gnc_update), then RK4 steps.
 
     The plant sees the held commands plus ``actuator_bias`` (9; sensitivity studies), the G&C its
-    own commands. Returns (code, steps, x, u, phase, maxima (MAX_*), log) with log rows (LOG_*)
-    every ``log_every`` steps and at the end.
+    own commands. Returns (code, steps, x, u, phase, maxima (MAX_*), log, budget) with log rows
+    (LOG_*) every ``log_every`` steps and at the end, and the delta-V budget integrals (budget.B_*).
 
     Evaluation reuse: without actuator bias the post-step evaluation (environment, loads and table
     point at the new state and the held commands, needed for the termination check) is the first
@@ -140,6 +156,7 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     cmd = np.zeros(C.C_SIZE)
     log = np.empty((n_steps // log_every + 2, LOG_SIZE))
     maxima = np.zeros(MAX_SIZE)
+    budget = np.zeros(B.B_SIZE)
     phase = C.PHASE_ASCENT
     code = RUNNING
     steps = 0
@@ -158,9 +175,9 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
             for k in range(u.shape[0]):
                 u_applied[k] = u[k] + actuator_bias[k]
         if i == 0:
-            _log_row(log, k_log, t, x, u, cmd)
+            _log_row(log, k_log, t, x, u, cmd, budget)
             k_log += 1
-        rk4_step(x, u_applied, dt, params, veh, work, x_new)
+        rk4_step(x, u_applied, dt, params, veh, work, x_new, budget)
         x[:] = x_new
         steps += 1
         t = steps * dt
@@ -171,16 +188,17 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
         maxima[MAX_AXIAL_LOAD] = max(maxima[MAX_AXIAL_LOAD], abs(loads[M.L_AXIAL_LOAD]))
         code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
         if code != RUNNING or steps % log_every == 0:
-            _log_row(log, k_log, t, x, u, cmd)
+            _log_row(log, k_log, t, x, u, cmd, budget)
             k_log += 1
         if code != RUNNING:
             break
-    return code, steps, x, u, phase, maxima, log[:k_log]
+    return code, steps, x, u, phase, maxima, log[:k_log], budget
 
 
 @njit(cache=True)
-def _log_row(log, k, t, x, u, cmd):
+def _log_row(log, k, t, x, u, cmd, budget):
     log[k, LOG_T] = t
     log[k, LOG_X:LOG_U] = x
     log[k, LOG_U:LOG_CMD] = u
-    log[k, LOG_CMD:LOG_SIZE] = cmd
+    log[k, LOG_CMD:LOG_BUDGET] = cmd
+    log[k, LOG_BUDGET:LOG_SIZE] = budget

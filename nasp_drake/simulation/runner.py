@@ -67,7 +67,8 @@ def _simulate_drake(scenario, decision, vehicle, trajectory, log_every, progress
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
     diagram = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings),
                                    actuator_bias=np.asarray(scenario.actuator_bias, dtype=float))
-    context = diagram.create_context(scenario.initial_vector(decision), np.zeros(len(scenario.actuator_bias)))
+    x0 = scenario.initial_vector(decision)
+    context = diagram.create_context(x0, np.zeros(len(scenario.actuator_bias)))
     monitor, maxima = diagram.new_maxima_monitor()
     log = _UpdateInstantLog(diagram) if trajectory else None
     sim = _RK4WithUpdateHook(diagram.diagram, context, dt=scenario.dt_s, limits=scenario.limits(),
@@ -75,7 +76,9 @@ def _simulate_drake(scenario, decision, vehicle, trajectory, log_every, progress
     run = sim.run(scenario.duration_s, progress=progress)
     code = _CODES.get(run.reason, RUNNING)  # "duration_reached" is no termination condition: RUNNING
     df = pd.DataFrame(run.log) if trajectory else None
-    return _result(decision, scenario, code, run.steps, run.state, maxima, df)
+    # the Diagram's continuous state also holds the delta-V budget: the plant's 14 states by name
+    return _result(decision, scenario, code, run.steps, diagram.plant_state(context), maxima, df,
+                   budget=diagram.budget_integrals(context), x0=x0)
 
 
 def _rk4_class():
