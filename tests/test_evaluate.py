@@ -54,3 +54,25 @@ def test_trajectory_has_the_simulate_columns_and_reference_values():
     assert r.failed is True and r.failure_reason == "target_altitude_not_reached" and r.f1 == 1.0
     thesis = evaluate(nominal_decision(), SCENARIO, VEHICLE)
     assert thesis.failed is False and 0.0 < thesis.f1 < 1.0 and thesis.payload_kg > 0.0
+
+
+def test_falling_back_above_60_km_ends_the_ascent_on_energy():
+    """Termination kernel on hand-made states: descending above the fall-back altitude is an apogee below the
+    target (not in Table 5.11: such a run would otherwise end on an alpha limit on its way down)."""
+    import numpy as np
+
+    from nasp_drake.simulation import termination as T
+    from nasp_drake.simulation.evaluate import AscentScenario
+
+    limits = AscentScenario().limits()
+    x = np.zeros(14)
+    x[0], x[13] = 6371e3 + 110e3, 1e5
+    x[3], x[4] = -10.0, 7800.0  # r . v < 0: falling back
+    assert T.termination_code(100.0, x, 110e3, 0.0, limits) == T.APOGEE_BELOW_TARGET
+    assert T.REASONS[T.APOGEE_BELOW_TARGET] == "apogee_below_target"
+    x[3] = 10.0  # still climbing
+    assert T.termination_code(100.0, x, 110e3, 0.0, limits) == T.RUNNING
+    x[3] = -10.0  # descending below 60 km (before the pull-up) is left to the guidance
+    assert T.termination_code(100.0, x, 40e3, 0.0, limits) == T.RUNNING
+    # off unless asked for: the orbit and plant checks coast through their perigee and apogee
+    assert T.termination_code(100.0, x, 110e3, 0.0, T.termination_limits()) == T.RUNNING

@@ -26,7 +26,7 @@ from ..vehicle import model as M
 from ..vehicle.bundle import new_aero_point
 from .. import budget as B
 from .fast import LOG_BUDGET, LOG_CMD, LOG_SIZE, LOG_T, LOG_U, LOG_X, MAX_SIZE, simulate_closed_loop
-from .termination import REASONS, termination_limits
+from .termination import FALL_BACK_ALTITUDE_M, REASONS, termination_limits
 
 
 @dataclass(frozen=True)
@@ -81,7 +81,9 @@ class AscentScenario:
                                [self.take_off_mass_kg * self.mass_scale]])
 
     def limits(self) -> np.ndarray:
-        return termination_limits(mass_min_kg=self.empty_mass_kg, duration_max_s=self.duration_s)
+        # an ascent that falls back from an apogee below the target ends there (termination.APOGEE_BELOW_TARGET)
+        return termination_limits(mass_min_kg=self.empty_mass_kg, duration_max_s=self.duration_s,
+                                  fall_back_altitude_m=FALL_BACK_ALTITUDE_M)
 
 
 @dataclass
