@@ -42,7 +42,7 @@ RESUME = "python -m nasp_drake.optimize --resume runs/thesis"
 
 #: smaller settings of the thesis-scale commands (appended; argparse keeps the last value of a flag)
 THESIS_SMALL = ["--population", "16", "--generations", "1", "--seeds", "100"]
-WINDOW_SMALL = ["--launch-time", "0", "600", "--population", "16", "--generations", "1"]
+WINDOW_SMALL = ["--launch-time", "600", "--population", "16", "--generations", "1"]
 
 COMMANDS = {ORBIT, NOMINAL, LATERAL, COAST, DIAGRAM, BENCHMARKS, SWEEP, DIGITIZE, CACHE, QUICK, THESIS, WINDOW,
             RESUME}
@@ -240,4 +240,4 @@ def test_thesis_optimisation_smaller_then_resumed(tmp_path):
 def test_window_optimisation_smaller(tmp_path):
     _run(WINDOW, tmp_path, WINDOW_SMALL + ["--quiet"])
     campaign = tmp_path / "runs" / "window"
-    assert (campaign / "t0_0s").is_dir() and (campaign / "t0_600s").is_dir()
+    assert (campaign / "t0_600s").is_dir() and not (campaign / "t0_-7200s").exists()
