@@ -240,4 +240,4 @@ def test_thesis_optimisation_smaller_then_resumed(tmp_path):
 def test_window_optimisation_smaller(tmp_path):
     _run(WINDOW, tmp_path, WINDOW_SMALL + ["--quiet"])
     campaign = tmp_path / "runs" / "window"
-    assert (campaign / "t0_600s").is_dir() and not (campaign / "t0_-7200s").exists()
+    assert sorted(p.name for p in campaign.glob("t0_*")) == ["t0_600s"]  # the last --launch-time wins
