@@ -17,8 +17,9 @@ from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 pytestmark = pytest.mark.slow
 
 KNOWN_LIMIT = pytest.mark.xfail(
-    reason="the centre of Table 8.13 diverges in pitch at about 46 km, Mach 18.6, when the thrust-vector trim "
-           "saturates (thesis section 9.2.4); see the G&C issue note", strict=False)
+    reason="the centre of Table 8.13 cannot reach orbit on our data: with the thesis laws it diverges in pitch at "
+           "about 46 km, Mach 18.6 (issue 12); with the robust law it keeps control but never reaches the minimum "
+           "pull-up speed (its gamma_4..6 leave the heat-flux corridor early) and ends on time", strict=False)
 
 
 @pytest.fixture(scope="module")
