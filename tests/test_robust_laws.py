@@ -110,3 +110,15 @@ def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():
     # engine off or no dynamic pressure: all to the thrust vector (the thesis)
     assert allocated_elevon_trim_moment(moment, 0.0, l, q, s, c, cmd, k, 1.0) == 0.0
     assert allocated_elevon_trim_moment(moment, T, l, 0.0, s, c, cmd, k, 1.0) == 0.0
+
+
+def test_optimiser_takes_the_control_law_and_the_masses():
+    from nasp_drake.optimize import _parse, config_from_args
+
+    parser, args = _parse(["--out", "x", "--control-law", "thesis", "--take-off-mass-kg", "133800",
+                           "--empty-mass-kg", "58968"])
+    config, _ = config_from_args(parser, args)
+    assert (config.control_law, config.take_off_mass_kg, config.empty_mass_kg) == ("thesis", 133800.0, 58968.0)
+    parser, args = _parse(["--out", "x", "--take-off-mass-kg", "50000"])
+    with pytest.raises(SystemExit):
+        config_from_args(parser, args)  # below the default empty mass: one-line error
