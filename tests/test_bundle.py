@@ -61,3 +61,22 @@ def test_tables_on_different_grids_are_refused_by_name(bank):
     tables["Cm_basic"] = type(t)(t.name, t.axis_names, [t.grids[0][:-1], t.grids[1]], t.values[:-1])
     with pytest.raises(TableError, match="Cm_basic"):
         V.build_bundle(TableBank.from_tables(tables), MASS)
+
+
+def test_the_vehicle_is_loaded_once_per_process_and_again_after_an_edit(tmp_path):
+    import os
+    import pickle
+
+    from nasp_drake.problem import AscentProblem
+    from nasp_drake.vehicle.data import cached_vehicle
+    from synthetic import write_synthetic_table_dir
+
+    write_synthetic_table_dir(tmp_path)
+    first = cached_vehicle(tmp_path)
+    assert cached_vehicle(tmp_path) is first
+    problem = AscentProblem(table_dir=tmp_path)
+    copy = pickle.loads(pickle.dumps(problem))  # what pygmo does at every evolve
+    assert copy.vehicle is first
+    path = tmp_path / "CD_basic.csv"
+    os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 10**9))
+    assert cached_vehicle(tmp_path) is not first
