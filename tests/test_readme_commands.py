@@ -36,8 +36,10 @@ DIGITIZE = "python tables/digitize/build.py && python tables/digitize/report.py"
 CACHE = "python -m nasp_drake.cache"
 QUICK = "python -m nasp_drake.optimize --out runs/quick --population 16 --generations 3 --algorithm moead_gen"
 THESIS = "python -m nasp_drake.optimize --out runs/thesis --population 300 --generations 500 --seeds 100 200 300"
-WINDOW = ("python -m nasp_drake.optimize --out runs/window --lateral --launch-time -7200 -3600 -1800 -1200 -600 0 600 "
-          "1200 1800 3600 7200")
+WINDOW = ("python -m nasp_drake.optimize --out runs/window --lateral --population 300 --generations 500 --launch-time "
+          "-7200 -3600 -1800 -1200 -600 0 600 1200 1800 3600 7200")
+REFINE = "python -m nasp_drake.refine runs/window --sobol 256 --local 3"
+REPORT = "python -m nasp_drake.report runs/window"
 RESUME = "python -m nasp_drake.optimize --resume runs/thesis"
 
 #: smaller settings of the thesis-scale commands (appended; argparse keeps the last value of a flag)
@@ -45,7 +47,7 @@ THESIS_SMALL = ["--population", "16", "--generations", "1", "--seeds", "100"]
 WINDOW_SMALL = ["--launch-time", "600", "--population", "16", "--generations", "1"]
 
 COMMANDS = {ORBIT, NOMINAL, LATERAL, COAST, DIAGRAM, BENCHMARKS, SWEEP, DIGITIZE, CACHE, QUICK, THESIS, WINDOW,
-            RESUME}
+            RESUME, REFINE, REPORT}
 
 
 def readme_command_lines() -> list[str]:
@@ -237,7 +239,18 @@ def test_thesis_optimisation_smaller_then_resumed(tmp_path):
 
 
 @pytest.mark.slow
-def test_window_optimisation_smaller(tmp_path):
+def test_window_optimisation_smaller_refined_and_reported(tmp_path):
+    import pandas as pd
+
     _run(WINDOW, tmp_path, WINDOW_SMALL + ["--quiet"])
     campaign = tmp_path / "runs" / "window"
     assert sorted(p.name for p in campaign.glob("t0_*")) == ["t0_600s"]  # the last --launch-time wins
+    # the refinement and the report of the README, on this small campaign
+    _run(REFINE, tmp_path, ["--sobol", "4", "--local", "1", "--local-iterations", "1", "--quiet"])
+    run = campaign / "t0_600s" / "seed_100"
+    assert (run / "refine_sobol.csv").is_file() and len(pd.read_csv(run / "refine_sobol.csv")) == 4
+    _run(REPORT, tmp_path, ["--quiet"])
+    report = (campaign / "report" / "report.md").read_text()
+    assert "| 600 | 100 | finished | 1 |" in report
+    for name in ("payload.csv", "budget.csv", "raan_comparison.csv", "fronts.png", "budget.png"):
+        assert (campaign / "report" / name).is_file(), name
