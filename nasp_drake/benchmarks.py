@@ -1,6 +1,6 @@
 """Speed benchmarks on the example ascent (printed numbers, not tests).
 
-    python -m nasp_drake.benchmarks [--json] [--batch 64] [--repeats 5] [--skip-drake] [--quiet]
+    python -m nasp_drake.benchmarks [--json] [--batch 16] [--repeats 3] [--skip-drake] [--quiet]
 
 Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km):
 
@@ -212,8 +212,9 @@ def _table(result: dict) -> str:
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.benchmarks", description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object (progress goes to stderr)")
-    parser.add_argument("--batch", type=int, default=64, help="batch size for the all-cores figure (default 64)")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats of the fast-path and floor timings (min)")
+    parser.add_argument("--batch", type=int, default=16, help="batch size for the all-cores figure (default 16, about "
+                        "a minute in all; issue 11 measures --batch 64)")
+    parser.add_argument("--repeats", type=int, default=3, help="repeats of the fast-path and floor timings (min; default 3)")
     parser.add_argument("--skip-drake", action="store_true", help="skip the Drake-path ascent")
     parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
