@@ -173,6 +173,7 @@ class RunConfig:
     control_law: str = "robust"  # GncSettings.control_law: "robust" (issue 12) or "thesis" (chapter 6 as printed)
     # masses: a mission.MASS_PRESETS name; chapter 8's by default, as the optimiser reproduces chapter 8's results
     mass_preset: str = "thesis-ch8"
+    duration_s: float = 4000.0  # [s] time limit of an ascent (thesis Table 5.11); shorter for quick looks and tests
     take_off_mass_kg: float | None = None  # [kg] overrides the preset's take-off mass
     empty_mass_kg: float | None = None  # [kg] overrides the preset's empty mass
     quiet: bool = False
@@ -213,6 +214,8 @@ def _check_types(values: dict, source: str):
     for key in ("take_off_mass_kg", "empty_mass_kg"):
         if values.get(key) is not None and not is_num(values[key]):
             fail(key, "a number [kg]")
+    if "duration_s" in values and not is_num(values["duration_s"]):
+        fail("duration_s", "a number [s]")
     if "bound_overrides" in values and not isinstance(values["bound_overrides"], dict):
         fail("bound_overrides", "a table of name = [lower, upper]")
 
@@ -229,6 +232,8 @@ def validate_config(config: RunConfig):
         raise OptimizeError(f"algorithm must be moead or moead_gen, got {config.algorithm!r}")
     if config.failure_rule not in FAILURE_RULES:
         raise OptimizeError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {config.failure_rule!r}")
+    if not (math.isfinite(config.duration_s) and 0.0 < config.duration_s <= 4000.0):
+        raise OptimizeError(f"--duration must be in (0, 4000] s (thesis Table 5.11), got {config.duration_s}")
     if config.control_law not in ("robust", "thesis"):
         raise OptimizeError(f"control law must be robust or thesis, got {config.control_law!r}")
     for key in ("take_off_mass_kg", "empty_mass_kg"):
@@ -424,7 +429,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         take_off, empty = run_masses(config)
         base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule,
                               settings=GncSettings(control_law=config.control_law),
-                              take_off_mass_kg=take_off, empty_mass_kg=empty)
+                              take_off_mass_kg=take_off, empty_mass_kg=empty, duration_s=float(config.duration_s))
         if config.lateral:
             if config.target_raan_deg is not None:
                 target_raan, source = math.radians(config.target_raan_deg), "given (--target-raan-deg)"
@@ -546,6 +551,8 @@ def _parse(argv):
                         help="allow the thesis-scale defaults (population 300, 500 generations) when neither "
                              "--population nor --generations is given")
     parser.add_argument("--population", type=int, help="population size (thesis: 300)")
+    parser.add_argument("--duration", type=float, dest="duration_s",
+                        help="time limit of each ascent [s] (thesis Table 5.11: 4000, the default)")
     parser.add_argument("--generations", type=int, help="number of generations (thesis: 500)")
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds in [0, 2^32) (thesis: 100 200 300)")
     parser.add_argument("--algorithm", choices=("moead", "moead_gen"), help="pygmo algorithm (default moead)")
@@ -582,7 +589,7 @@ def _parse(argv):
 #: the settings a flag can give (RunConfig field = argparse dest)
 _FLAG_KEYS = ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
               "target_raan_deg", "tables", "quiet", "failure_rule", "mock_decision_vector", "control_law",
-              "mass_preset", "take_off_mass_kg", "empty_mass_kg")
+              "mass_preset", "take_off_mass_kg", "empty_mass_kg", "duration_s")
 
 
 def _mass_presets():

@@ -11,8 +11,6 @@ until those commands get one and the tests use it (issue 15). Remove a name once
 import pytest
 
 WHOLE_ASCENTS_UNTIL_THE_CLI_HAS_A_DURATION = {
-    "test_optimize.py::test_tiny_run_writes_every_file_and_is_reproducible",
-    "test_optimize.py::test_resume_after_an_interruption_equals_the_uninterrupted_run",
     "test_sensitivity.py::test_monte_carlo_with_sobol_indices",
 }
 

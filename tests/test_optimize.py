@@ -21,8 +21,9 @@ def tables(tmp_path_factory):
 
 
 def run(out, tables, *extra):
+    # 60 s ascents: the files, the determinism and the resume do not need whole ascents
     return main(["--out", str(out), "--population", "8", "--generations", "2", "--tables", str(tables), "--quiet",
-                 *extra])
+                 "--duration", "60", *extra])
 
 
 def test_tiny_run_writes_every_file_and_is_reproducible(tmp_path, tables):
@@ -49,7 +50,7 @@ def test_resume_extends_a_finished_run_and_equals_the_uninterrupted_run(tmp_path
     assert run(tmp_path / "full", tables) == 0
     # a finished 1-generation run, extended to 2 generations: the algorithm state continues
     assert main(["--out", str(tmp_path / "cut"), "--population", "8", "--generations", "1", "--tables", str(tables),
-                 "--quiet"]) == 0
+                 "--quiet", "--duration", "60"]) == 0
     assert main(["--resume", str(tmp_path / "cut"), "--generations", "2", "--quiet"]) == 0
     a = pd.read_csv(tmp_path / "full" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv")
     b = pd.read_csv(tmp_path / "cut" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv")
@@ -75,7 +76,8 @@ def test_ctrl_c_stops_within_an_ascent_and_leaves_a_resumable_checkpoint(tmp_pat
         return real(*a, **k)
 
     monkeypatch.setattr(P, "evaluate", evaluate_then_press_ctrl_c)
-    code = main(["--out", str(tmp_path / "cut"), "--population", "8", "--generations", "2", "--tables", str(tables)])
+    code = main(["--out", str(tmp_path / "cut"), "--population", "8", "--generations", "2", "--tables", str(tables),
+                 "--duration", "60"])
     err = capsys.readouterr().err
     assert code == 130 and "keeps its checkpoint after generation 1" in err and "--resume" in err
     assert len(calls) <= 13  # stopped within one ascent of the Ctrl-C
@@ -90,12 +92,12 @@ def test_ctrl_c_stops_within_an_ascent_and_leaves_a_resumable_checkpoint(tmp_pat
 
 def test_a_used_folder_is_refused_and_overwrite_leaves_no_leftovers(tmp_path, tables, capsys):
     assert main(["--out", str(tmp_path), "--population", "8", "--generations", "2", "--tables", str(tables),
-                 "--quiet"]) == 0
+                 "--quiet", "--duration", "60"]) == 0
     with pytest.raises(SystemExit) as exc:
         run(tmp_path, tables)
     assert exc.value.code == 2 and "already holds runs" in capsys.readouterr().err
     assert main(["--out", str(tmp_path), "--population", "8", "--generations", "1", "--tables", str(tables),
-                 "--quiet", "--overwrite"]) == 0
+                 "--quiet", "--overwrite", "--duration", "60"]) == 0
     gens = sorted(p.name for p in (tmp_path / "t0_0s" / "seed_100" / "generations").glob("gen_*.csv"))
     assert gens == ["gen_0000.csv", "gen_0001.csv"]
 
