@@ -24,7 +24,9 @@ KERNEL_ROOTS = (PACKAGE, PACKAGE.parent / "sensitivity")
 CACHE_ENV = "NASP_DRAKE_CACHE"
 #: how many per-source folders to keep (other worktrees / branches share the root)
 KEEP = 8
-_USES_NUMBA = re.compile(r"^\s*(from numba|import numba)\b", re.MULTILINE)
+#: a module-level numba import (kernels are module-level @njit functions); a function that imports numba
+#: only to read its thread settings (the optimiser, the scale-out) holds no kernel
+_USES_NUMBA = re.compile(r"^(from numba|import numba)\b", re.MULTILINE)
 
 
 def kernel_sources(roots=KERNEL_ROOTS) -> list[Path]:

@@ -699,12 +699,12 @@ def main(argv=None):
         prepare_out(config, resume, args.overwrite)
     except OptimizeError as exc:
         parser.exit(2, f"error: {exc}\n")
-    _say(config, plan_text(config))
-    # --- scale-out (issue 14): the campaign's runs and batches on a Dask cluster
+    # --- scale-out (issue 14): the campaign's runs and batches on a Dask cluster (its flags checked first)
     if args.scheduler is not None:
         from .scaleout import main_on_cluster
-        return main_on_cluster(parser, args, config, resume)
+        return main_on_cluster(parser, args, config, resume, before_run=lambda: _say(config, plan_text(config)))
     # --- end scale-out
+    _say(config, plan_text(config))
     problem_module.INTERRUPTED = False
     try:
         previous = signal.signal(signal.SIGINT, _on_sigint)

@@ -490,7 +490,7 @@ def _drive_here(jobs, client, chunk_size):
             yield i, exc
 
 
-def main_on_cluster(parser, args, config, resume) -> int:
+def main_on_cluster(parser, args, config, resume, before_run=None) -> int:
     """``python -m nasp_drake.optimize --scheduler ...``: check the scale-out flags, then run the campaign."""
     from .executor import check_scheduler
     try:
@@ -506,6 +506,8 @@ def main_on_cluster(parser, args, config, resume) -> int:
         parser.exit(2, "error: --scheduler needs dask[distributed] (pip install 'nasp_drake[dask]')\n")
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
+    if before_run is not None:
+        before_run()  # the plan line, once the scale-out flags are known to be good
     try:
         return run_campaign(config, resume, args.scheduler, chunk_size=args.chunk_size,
                             concurrent_runs=args.concurrent_runs)

@@ -31,8 +31,8 @@ def test_diagram_and_fast_path_fly_the_same_closed_loop_ascent():
         code, steps, x, u, phase, maxima, log, budget = fast.simulate_closed_loop(
             x0, np.zeros(9), 0.1, 200, 1, params, gnc, VEHICLE.bundle, termination_limits(), 50, np.zeros(9))
         assert result.steps == steps
-        scale = np.maximum(np.abs(result.state), 1.0)
-        assert np.max(np.abs(x - result.state) / scale) < 1e-9
+        scale = np.maximum(np.abs(d.plant_state(sim.context)), 1.0)
+        assert np.max(np.abs(x - d.plant_state(sim.context)) / scale) < 1e-9
         held = d.hold.get_output_port().Eval(d.hold.GetMyContextFromRoot(sim.context))
         assert np.allclose(held, u, rtol=1e-9, atol=1e-12)
         # the loop is closed: the engine is throttled and the flight-path angle follows its reference

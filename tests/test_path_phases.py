@@ -80,8 +80,8 @@ def test_drake_and_fast_path_agree_across_every_phase_change(ascent, event):
                                 probe=d.probe, logger=d.log_row, log_every=1)
     result = sim.run(SEGMENT_STEPS * scenario.dt_s)
     assert result.steps == steps
-    scale = np.maximum(np.abs(result.state), 1.0)
-    assert np.max(np.abs(result.state - x) / scale) < 1e-12
+    scale = np.maximum(np.abs(d.plant_state(sim.context)), 1.0)
+    assert np.max(np.abs(d.plant_state(sim.context) - x) / scale) < 1e-12
     held = d.hold.get_output_port().Eval(d.hold.GetMyContextFromRoot(sim.context))
     assert np.max(np.abs(held - u)) < 1e-12
     # step by step, not only at the end
@@ -105,4 +105,4 @@ def test_drake_and_fast_path_agree_across_every_phase_change(ascent, event):
         rcs = seg[phases == C.PHASE_COAST][:, fast.LOG_U + M.U_RCS_X:fast.LOG_U + M.U_RCS_Z + 1]
         assert np.any(rcs != 0.0)  # the RCS controls the attitude in the coast
         assert np.all(seg[phases == C.PHASE_COAST][:, fast.LOG_U + M.U_EQUIVALENCE_RATIO] == 0.0)
-        assert not math.isnan(result.state[M.X_MASS])
+        assert not math.isnan(d.plant_state(sim.context)[M.X_MASS])

@@ -102,7 +102,7 @@ def _summary(tmp_path, name):
 
 def _readme_payload_kg() -> float:
     """The payload the README gives for the example vector."""
-    return float(re.search(r"decision_t0_0_reaches_orbit.json` is one \(payload (\d+) kg\)", README).group(1))
+    return float(re.search(r"decision_t0_0_reaches_orbit.json` is one \(payload (\d+) kg", README).group(1))
 
 
 # ------------------------------------------------------------------ default suite: quick settings

@@ -113,12 +113,19 @@ def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():
 
 
 def test_optimiser_takes_the_control_law_and_the_masses():
-    from nasp_drake.optimize import _parse, config_from_args
+    from nasp_drake.optimize import OptimizeError, _parse, config_from_args, run_masses, validate_config
 
+    small = ["--population", "8", "--generations", "1"]
     parser, args = _parse(["--out", "x", "--control-law", "thesis", "--take-off-mass-kg", "133800",
-                           "--empty-mass-kg", "58968"])
+                           "--empty-mass-kg", "58968", *small])
     config, _ = config_from_args(parser, args)
     assert (config.control_law, config.take_off_mass_kg, config.empty_mass_kg) == ("thesis", 133800.0, 58968.0)
-    parser, args = _parse(["--out", "x", "--take-off-mass-kg", "50000"])
-    with pytest.raises(SystemExit):
-        config_from_args(parser, args)  # below the default empty mass: one-line error
+    # the default masses are chapter 8's preset; the chapter-4 one is named
+    parser, args = _parse(["--out", "x", *small])
+    assert run_masses(config_from_args(parser, args)[0]) == (133800.0, 58968.0)
+    parser, args = _parse(["--out", "x", "--mass-preset", "thesis-ch4", *small])
+    assert run_masses(config_from_args(parser, args)[0]) == (136079.0, 59968.0)
+    for bad in (["--take-off-mass-kg", "50000"], ["--mass-preset", "thesis-ch9"], ["--duration", "0"]):
+        parser, args = _parse(["--out", "x", *bad, *small])
+        with pytest.raises(OptimizeError, match="mass|preset|duration"):
+            validate_config(config_from_args(parser, args)[0])

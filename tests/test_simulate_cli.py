@@ -10,13 +10,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from nasp_drake.budget import BUDGET_NAMES
+
 from nasp_drake.mission import MASS_PRESETS
 from nasp_drake.simulate import main
 from nasp_drake.simulation.trajectory import TRAJECTORY_COLUMNS
 from nasp_drake.vehicle.data import load_vehicle
 from synthetic import synthetic_vehicle, write_synthetic_table_dir
 
-CLOSED_LOOP_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg")
+CLOSED_LOOP_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg",
+                       *BUDGET_NAMES)  # the delta-V budget so far (nasp_drake.budget)
 
 
 @pytest.fixture(scope="module")
@@ -76,12 +79,9 @@ def test_cli_writes_trajectory_summary_and_run(tmp_path, tables, scenario, durat
     assert summary["maxima"]["dynamic_pressure_pa"] == pytest.approx(df["dynamic_pressure_pa"].max(), rel=0.05)
     if ascent:
         obj = summary["objectives"]
-        # a time limit is evaluated as it is (no eq 5.14 penalty, no circularisation below 120 km):
-        # f1 = propellant used / propellant on board (eq 5.17), f2 just below 1 (far from the orbit)
-        m_final = summary["final_state"]["mass_kg"]
-        assert not obj["failed"]
-        assert obj["f1"] == pytest.approx((136079.0 - m_final) / (136079.0 - 59968.0), rel=1e-12)
-        assert 0.0 < obj["f1"] < 0.01 and (0.5 if scenario == "lateral" else 0.9) < obj["f2"] < 1.0  # eq 5.30 averages in i, RAAN
+        # a run stopped by the time limit below 120 km is failed under the default (strict) rule: the
+        # eq 5.14 penalty f1 = f2 = 1 and no payload, so it can never look good to the optimiser
+        assert obj["failed"] and obj["f1"] == 1.0 and obj["f2"] == 1.0 and obj["payload_kg"] == 0.0
         assert df["mass_kg"].iloc[0] == 136079.0 and df["mass_kg"].iloc[-1] < 136079.0  # the engine burns
         assert run["decision"]["lateral"] == (scenario == "lateral")
     if scenario == "lateral":
