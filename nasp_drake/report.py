@@ -41,6 +41,9 @@ THESIS_BUDGET_MS = {
 }
 THESIS_BUDGET_COLUMNS = ("ideal", "circularisation", "drag", "gravity", "thrust", "initial", "total")
 TARGET_ALTITUDE_REASON = "target_altitude_reached"
+#: thesis 8.3.4: individuals with a target-orbit objective above 0.02 "do not properly manipulate the RAAN";
+#: the selection (the payload of Table 8.15) is made among the feasible individuals at or below it
+ACCURATE_F2 = 0.02
 
 
 class ReportError(Exception):
@@ -206,20 +209,30 @@ def build_report(campaign: Path, out: Path | None = None, simulate: bool = True,
                "generations": int(group["generations"].max()), "evaluated": len(individuals),
                "feasible": int(len(feasible(individuals))) if not individuals.empty else 0,
                "front_size": len(front), "thesis_payload_kg": thesis}
-        if front.empty:
-            row.update(selected_payload_kg=float("nan"), best_payload_kg=float("nan"), selected_f2=float("nan"))
+        accurate = front[front["f2"] <= ACCURATE_F2] if not front.empty else front
+        row.update(accurate=int(len(accurate)), selected_payload_kg=float("nan"), selected_f2=float("nan"),
+                   best_payload_kg=float("nan"), best_payload_f2=float("nan"))
+        if not front.empty:
+            best = front.sort_values("payload_kg").iloc[-1]
+            row.update(best_payload_kg=float(best["payload_kg"]), best_payload_f2=float(best["f2"]))
+        if accurate.empty:
             payload_rows.append(row)
             continue
-        choice = knee(front)
+        choice = knee(accurate)
         row.update(selected_payload_kg=float(choice["payload_kg"]), selected_f1=float(choice["f1"]),
-                   selected_f2=float(choice["f2"]), best_payload_kg=float(front["payload_kg"].max()),
-                   best_payload_f2=float(front.sort_values("payload_kg").iloc[-1]["f2"]))
+                   selected_f2=float(choice["f2"]))
         selected_rows.append({"launch_time_s": t0, **{k: choice[k] for k in choice.index}})
         if simulate:
-            result, budget = fly_selected(choice, metas[0] if metas else {}, names, vehicle)
+            meta = metas[0] if metas else {}
+            result, budget = fly_selected(choice, meta, names, vehicle)
             trajectories[t0] = result.trajectory
             row["reflown_payload_kg"] = float(result.payload_kg)
             row["reflown_reason"] = result.termination_reason
+            kep = result.kepler_after_circularisation
+            row["inclination_deg"] = math.degrees(kep["inclination"])
+            target_raan = (meta.get("target_orbit") or {}).get("raan_rad")
+            if target_raan is not None:
+                row["raan_error_deg"] = math.degrees((kep["raan"] - target_raan + math.pi) % (2 * math.pi) - math.pi)
             if budget:
                 b = {"launch_time_s": t0, **budget}
                 tb = THESIS_BUDGET_MS.get(int(t0))
@@ -266,14 +279,21 @@ def _markdown(campaign, runs, payload, budget, raan) -> str:
     for _, r in runs.sort_values(["launch_time_s", "seed"]).iterrows():
         lines.append(f"| {r['launch_time_s']:g} | {r['seed']} | {r['state']} | {r['generations']} |")
     lines += ["", "## Payload per launch time (thesis Table 8.15)", "",
-              "| launch time [s] | feasible / evaluated | selected payload [kg] | f2 | best payload on the front [kg] (f2) | "
-              "thesis [kg] | ours - thesis [kg] |", "|---|---|---|---|---|---|---|"]
+              f"Selected: the knee of the feasible individuals that reach the target orbit accurately, f2 <= "
+              f"{ACCURATE_F2} (the thesis's threshold of section 8.3.4; above it the node is not where it should be). "
+              "The most efficient feasible individual of any accuracy is shown beside it with its f2: a large f2 "
+              "there means an ascent that did not move the node.", "",
+              "| launch time [s] | feasible / evaluated | accurate (f2 <= 0.02) | selected payload [kg] | f2 | "
+              "RAAN error [deg] | inclination [deg] | most efficient feasible [kg] (f2) | thesis [kg] | ours - thesis [kg] |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in payload.iterrows():
         thesis = r.get("thesis_payload_kg")
         diff = r["selected_payload_kg"] - thesis if thesis is not None and not pd.isna(thesis) else float("nan")
-        lines.append(f"| {r['launch_time_s']:g} | {int(r['feasible'])} / {int(r['evaluated'])} | {_fmt(r['selected_payload_kg'])} | "
-                     f"{_fmt(r.get('selected_f2', float('nan')), 4)} | {_fmt(r['best_payload_kg'])} "
-                     f"({_fmt(r.get('best_payload_f2', float('nan')), 4)}) | {_fmt(thesis)} | {_fmt(diff)} |")
+        lines.append(f"| {r['launch_time_s']:g} | {int(r['feasible'])} / {int(r['evaluated'])} | {int(r['accurate'])} | "
+                     f"{_fmt(r['selected_payload_kg'])} | {_fmt(r.get('selected_f2', float('nan')), 4)} | "
+                     f"{_fmt(r.get('raan_error_deg', float('nan')), 2)} | {_fmt(r.get('inclination_deg', float('nan')), 2)} | "
+                     f"{_fmt(r['best_payload_kg'])} ({_fmt(r.get('best_payload_f2', float('nan')), 4)}) | "
+                     f"{_fmt(thesis)} | {_fmt(diff)} |")
     if not budget.empty:
         lines += ["", "## Delta-V budget of the selected individuals (thesis Table 8.16)", "",
                   "Ours in the ground frame (the thesis's: drag along the air velocity, initial = ground speed); "
@@ -319,9 +339,9 @@ def _plots(out, payload, budget, raan, fronts, trajectories):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot([t / 3600 for t in th], [THESIS_PAYLOAD_KG[t] for t in th], "s--", c="0.4", label="thesis Table 8.15")
     p = payload.sort_values("launch_time_s")
-    ax.plot(p["launch_time_s"] / 3600, p["selected_payload_kg"], "o-", c="C0", label="nasp_drake, selected")
+    ax.plot(p["launch_time_s"] / 3600, p["selected_payload_kg"], "o-", c="C0", label=f"nasp_drake, selected (f2 <= {ACCURATE_F2})")
     if "best_payload_kg" in p:
-        ax.plot(p["launch_time_s"] / 3600, p["best_payload_kg"], "^:", c="C1", label="nasp_drake, best on the front")
+        ax.plot(p["launch_time_s"] / 3600, p["best_payload_kg"], "^:", c="C1", label="nasp_drake, most efficient feasible, any f2 (node not moved)")
     ax.set(xlabel="launch time t0 [h]", ylabel="available payload [kg]", title="Payload per launch time")
     ax.grid(alpha=0.3)
     ax.legend()
@@ -349,8 +369,8 @@ def _plots(out, payload, budget, raan, fronts, trajectories):
     for k, (t0, traj) in enumerate(sorted(trajectories.items())):
         if traj is None or traj.empty:
             continue
-        speed_col = "airspeed_ms" if "airspeed_ms" in traj else [c for c in traj.columns if "speed" in c][0]
-        ax.plot(traj[speed_col] / 1e3, traj["altitude_m"] / 1e3, c=f"C{k % 10}", lw=1, label=f"t0 = {t0:g} s")
+        # the air is at rest in the rotating frame: the airspeed is the ground speed, the speed of the limit lines
+        ax.plot(traj["velocity_ground_ms"] / 1e3, traj["altitude_m"] / 1e3, c=f"C{k % 10}", lw=1, label=f"t0 = {t0:g} s")
     from .plots import constraint_speed_lines
     h = np.linspace(0.0, 80e3, 161)
     v_q, v_heat = constraint_speed_lines(h)

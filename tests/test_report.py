@@ -42,12 +42,14 @@ def test_report_of_a_finished_and_an_interrupted_launch_time(tmp_path):
     _write_run(tmp_path, 3600.0, 100, [bad, [good[1]] + bad], finished=False)  # interrupted: no front.csv
     out = report.build_report(tmp_path, simulate=False, quiet=True)
     payload = out["payload"].set_index("launch_time_s")
-    # the knee of (0.90, 0.030), (0.92, 0.010), (0.97, 0.008) is the middle one
-    assert payload.loc[0.0, "selected_payload_kg"] == 6100.0
-    assert payload.loc[0.0, "best_payload_kg"] == 7600.0
+    # only f2 <= 0.02 counts as reaching the target orbit (thesis 8.3.4): of (0.92, 0.010) and (0.97, 0.008)
+    # the knee (fewer than three points: the most accurate) is the 0.97 one; the 0.90 one misses the orbit
+    assert payload.loc[0.0, "accurate"] == 2
+    assert payload.loc[0.0, "selected_payload_kg"] == 2300.0
+    assert payload.loc[0.0, "best_payload_kg"] == 7600.0 and payload.loc[0.0, "best_payload_f2"] == 0.030
     assert payload.loc[0.0, "feasible"] == 3  # the failed one at 120 km does not count
     assert payload.loc[3600.0, "selected_payload_kg"] == 6100.0
-    assert payload.loc[3600.0, "payload_cost_kg"] == 0.0
+    assert payload.loc[3600.0, "payload_cost_kg"] == 2300.0 - 6100.0
     runs = out["runs"].set_index("launch_time_s")
     assert runs.loc[0.0, "state"] == "finished" and runs.loc[3600.0, "state"] == "interrupted"
     text = (tmp_path / "report" / "report.md").read_text()
@@ -63,7 +65,7 @@ def test_report_of_a_launch_time_without_feasible_individuals(tmp_path):
     _write_run(tmp_path, -7200.0, 100, [[_individual(rng, "alpha_above_maximum", 1.0, 1.0, 0.0, failed=True)]], True)
     out = report.build_report(tmp_path, simulate=False, quiet=True)
     assert np.isnan(out["payload"]["selected_payload_kg"].iloc[0])
-    assert "| -7200 | 0 / 1 | - |" in (tmp_path / "report" / "report.md").read_text()
+    assert "| -7200 | 0 / 1 | 0 | - |" in (tmp_path / "report" / "report.md").read_text()
 
 
 def test_report_refuses_a_folder_without_runs(tmp_path, capsys):
@@ -113,3 +115,22 @@ def test_compass_search_finds_the_constrained_minimum(monkeypatch):
     assert x[0] == pytest.approx(0.5, abs=2e-4) and x[1] == pytest.approx(0.3, abs=2e-4)
     assert best == pytest.approx(0.09, abs=1e-3)
     assert sum(len(t) for t in log) > 10
+
+
+def test_report_flies_the_selected_individual_and_its_budget_closes(tmp_path):
+    """The example vector (TM data) as the one feasible individual of a run: the report flies it again on the
+    fast path (mass preset of its run.json) and its delta-V budget closes to the speed after circularisation."""
+    x = json.loads(open(EXAMPLE).read())
+    row = {n: float(x[n]) for n in LONGITUDINAL_NAMES}
+    row.update(f1=0.97, f2=0.0106, termination_reason="target_altitude_reached", payload_kg=2527.0, failed=False)
+    run = _write_run(tmp_path, 0.0, 100, [[row]], finished=True)
+    meta = json.loads((run / "run.json").read_text())
+    meta["masses"] = {"preset": "thesis-ch4", "take_off_mass_kg": 136079.0, "empty_mass_kg": 59968.0}
+    (run / "run.json").write_text(json.dumps(meta))
+    out = report.build_report(tmp_path, simulate=True, quiet=True)
+    p = out["payload"].iloc[0]
+    assert p["reflown_reason"] == "target_altitude_reached" and p["reflown_payload_kg"] > 0.0
+    b = out["budget"].iloc[0]
+    assert abs(b["closure_ground_rel"]) < 5e-3 and abs(b["closure_inertial_rel"]) < 5e-3
+    assert b["dv_initial_ground_ms"] == pytest.approx(170.0, rel=1e-6) and b["thesis_ideal_ms"] == 11289
+    assert (tmp_path / "report" / "altitude_velocity.png").stat().st_size > 10_000
