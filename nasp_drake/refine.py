@@ -11,7 +11,8 @@ generation and all refinement points; the front of the global search alone is ke
 
 1. **Sobol sample** of a refined box (scrambled, seeded: ``scipy.stats.qmc.Sobol``). ``--box thesis``:
    thesis Table 8.13 for the longitudinal parameters and, with lateral motion, Table 8.14's row of
-   the run's launch time (its b is printed negative; our steepness is |b|). ``--box derived``: the
+   the run's launch time (its b is printed negative; our steepness is |b|; a launch time the table
+   does not refine keeps the run's own lateral bounds). ``--box derived``: the
    thesis's rule applied to this run: for each parameter the range of the individuals of all its
    generations that reached the target altitude, widened by 10 % of that range on each side, with
    the angle-of-attack nodes extended down to -1 deg (the lowest tabulated angle).
@@ -71,11 +72,15 @@ def thesis_box(problem) -> tuple[np.ndarray, np.ndarray]:
     bounds = dict(TABLE_8_13)
     if problem.lateral:
         t0 = int(round(problem.scenario.launch_time_s))
-        if t0 not in TABLE_8_14:
-            raise RefineError(f"thesis Table 8.14 has no box for t0 = {t0} s (it has {sorted(TABLE_8_14)}); "
-                              f"use --box derived")
-        di, b, xh = TABLE_8_14[t0]
-        bounds.update(delta_i0_deg=di, steepness=(abs(b[1]), abs(b[0])), x_half=xh)
+        if t0 in TABLE_8_14:
+            di, b, xh = TABLE_8_14[t0]
+            bounds.update(delta_i0_deg=di, steepness=(abs(b[1]), abs(b[0])), x_half=xh)
+        else:
+            # Table 8.14 refines only 0, +-1800, +-3600, +-7200 s (the thesis skipped +-600 and +-1200 s):
+            # elsewhere the lateral parameters keep the run's own bounds
+            for k, name in enumerate(problem.names):
+                if name in ("delta_i0_deg", "steepness", "x_half"):
+                    bounds[name] = (float(problem.lower[k]), float(problem.upper[k]))
     lower = np.array([bounds[n][0] for n in problem.names], dtype=float)
     upper = np.array([bounds[n][1] for n in problem.names], dtype=float)
     return lower, upper

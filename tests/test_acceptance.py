@@ -53,11 +53,18 @@ def test_example_ascent_reaches_120_km_within_the_constraints(nominal):
     assert r.payload_kg > 0.0
 
 
+def _chapter_8(**fields):
+    """The scenario of thesis chapter 8's launch-window results: its masses (Tables 8.4-8.5)."""
+    from nasp_drake.simulation.runner import scenario_with_masses
+    return scenario_with_masses("thesis-ch8", **fields)
+
+
 def test_heading_guidance_puts_the_example_into_45_deg(vehicle):
-    """The thesis's mock run (section 8.3.1): heading guidance on, no deviation, t0 = 0."""
+    """The thesis's mock run (section 8.3.1): heading guidance on, no deviation, t0 = 0, chapter 8's masses
+    (with chapter 4's 2,279 kg heavier take-off the robust law's example tops out at 119.4 km and falls back)."""
     import dataclasses
     lateral = dataclasses.replace(Decision.from_json(ORBIT_EXAMPLE), lateral=True, delta_i0_deg=0.0)
-    r = evaluate(lateral, AscentScenario(), vehicle)
+    r = evaluate(lateral, _chapter_8(), vehicle)
     assert r.termination_reason == "target_altitude_reached"
     assert math.degrees(r.kepler_after_circularisation["inclination"]) == pytest.approx(45.0, abs=1.0)
     assert r.max_dynamic_pressure_pa <= 95e3 * 1.02 and r.max_heat_flux_wm2 <= 8e6 * 1.02
@@ -77,7 +84,7 @@ def test_example_follows_its_references(nominal):
 def test_a_positive_deviation_moves_the_raan_against_the_earth_rotation(vehicle):
     """Thesis Fig 8.18 / Table 8.14: a delayed launch needs a positive Delta_i0 to bring the node back west."""
     import dataclasses
-    s = AscentScenario(launch_time_s=3600.0)
+    s = _chapter_8(launch_time_s=3600.0)
     example = Decision.from_json(ORBIT_EXAMPLE)
     zero = evaluate(dataclasses.replace(example, lateral=True, delta_i0_deg=0.0), s, vehicle)
     plus = evaluate(dataclasses.replace(example, lateral=True, delta_i0_deg=5.0, x_half=0.7), s, vehicle)

@@ -93,5 +93,7 @@ def test_the_lateral_mock_run_on_the_tm_data_reaches_orbit_or_is_an_error():
         assert "--target-raan-deg" in str(exc) and "--mock-decision-vector" in str(exc)
     else:
         assert 0.0 <= raan < 2 * np.pi
-    raan = O.target_raan_from_mock_run(AscentScenario(), DEFAULT_TABLE_DIR, example)
+    from nasp_drake.simulation.runner import scenario_with_masses
+    # the example reaches orbit laterally with chapter 8's masses (the campaign's default)
+    raan = O.target_raan_from_mock_run(scenario_with_masses("thesis-ch8"), DEFAULT_TABLE_DIR, example)
     assert 0.0 <= raan < 2 * np.pi

@@ -212,8 +212,10 @@ def test_lateral_and_coast_as_written(tmp_path):
 @pytest.mark.slow
 def test_benchmarks_command_with_a_small_batch(tmp_path):
     proc = _run(BENCHMARKS, tmp_path, ["--batch", "8", "--skip-drake"])
-    assert "fast path, nominal ascent: target_altitude_reached" in proc.stdout
-    assert "ascents per second" in proc.stdout and "Drake path, open-loop plant" in proc.stdout
+    out = proc.stdout
+    assert "fast path run 1/" in out and "(target_altitude_reached" in out  # the example reaches orbit
+    assert "fast path, s per ascent (min)" in out and "floor (bare RK4 + fused lookups)" in out
+    assert "batch of 8, ascents per s" in out and "Drake path, s per ascent                     skipped" in out
 
 
 @pytest.mark.slow

@@ -89,6 +89,22 @@ class _Problem:
     names = ("a", "b")
 
 
+def test_thesis_box_of_a_launch_time_table_8_14_does_not_refine_keeps_the_run_bounds():
+    import types
+
+    names = ("pull_up_altitude_km", "delta_i0_deg", "steepness", "x_half")
+    problem = types.SimpleNamespace(names=names, lateral=True, lower=np.array([40.0, -45.0, 2.0, 0.1]),
+                                    upper=np.array([60.0, 45.0, 5.0, 0.9]),
+                                    scenario=types.SimpleNamespace(launch_time_s=600.0))
+    lo, hi = R.thesis_box(problem)
+    np.testing.assert_allclose(lo, [47.5, -45.0, 2.0, 0.1])  # Table 8.13's pull-up, the run's lateral bounds
+    np.testing.assert_allclose(hi, [49.8, 45.0, 5.0, 0.9])
+    problem.scenario.launch_time_s = -7200.0  # Table 8.14: [-44.9, -25], b in [-3, -2], x_half [0.7, 0.9]
+    lo, hi = R.thesis_box(problem)
+    np.testing.assert_allclose(lo, [47.5, -44.9, 2.0, 0.7])
+    np.testing.assert_allclose(hi, [49.8, -25.0, 3.0, 0.9])
+
+
 def test_derived_box_is_the_thesis_rule():
     table = pd.DataFrame({"a": [1.0, 2.0, 9.0], "b": [0.0, 1.0, 3.0],
                           "termination_reason": ["target_altitude_reached", "target_altitude_reached", "time_limit"]})
