@@ -89,7 +89,7 @@ def _jittered(decision, n, seed=7):
 def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dict:
     import numba
 
-    from .simulation.diagram import build_ascent_diagram
+    from .simulation.builders import build_ascent_diagram
     from .simulation.evaluate import AscentScenario, evaluate, evaluate_batch
     from .simulation.rk4 import FixedStepRK4Simulator
     from .vehicle import model as M

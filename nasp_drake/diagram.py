@@ -1,4 +1,4 @@
-"""Export the ascent Diagram for design reviews (the builders are in nasp_drake.simulation.diagram).
+"""Export the ascent Diagram for design reviews (the builders are in nasp_drake.simulation.builders).
 
     python -m nasp_drake.diagram --out diagrams/
 
@@ -25,7 +25,7 @@ def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
     """
     from .decision import nominal_decision
     from .outputs import prepare_out_dir
-    from .simulation.diagram import build_ascent_diagram, build_open_loop_diagram
+    from .simulation.builders import build_ascent_diagram, build_open_loop_diagram
     from .simulation.runner import load_tables
     from .vehicle import model as M
 

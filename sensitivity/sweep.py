@@ -65,7 +65,8 @@ def run_case(case: dict) -> dict:
     from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 
     decision = Decision(**case["decision"])
-    scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"))
+    scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"),
+                              duration_s=float(case.get("duration_s", 4000.0)))
     scenario, decision = catalogue.apply_all(scenario, decision, case["levels"])
     result = evaluate(decision, scenario, _vehicle(case["tables"]), trajectory=True, log_every=case.get("log_every", 20))
     traj = result.trajectory
@@ -244,6 +245,8 @@ def main(argv=None):
     parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
     parser.add_argument("--failure-rule", choices=("strict", "thesis"), default="strict",
                         help="which runs count as failed (gnc.objectives): strict (default) or thesis (eq 5.14)")
+    parser.add_argument("--duration", type=float, default=4000.0,
+                        help="time limit of each ascent [s] (thesis Table 5.11: 4000, the default)")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
@@ -257,6 +260,8 @@ def main(argv=None):
             raise ValueError("give exactly one of --param NAME (one at a time) or --monte-carlo N")
         if args.workers is not None and args.workers < 1:
             raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        if not (math.isfinite(args.duration) and 0.0 < args.duration <= 4000.0):
+            raise ValueError(f"--duration must be in (0, 4000] s (thesis Table 5.11), got {args.duration}")
         if not 0 <= args.seed < 2 ** 63:
             raise ValueError(f"--seed must lie in [0, 2^63), got {args.seed}")
         if args.levels and not all(math.isfinite(v) for v in args.levels):
@@ -293,7 +298,7 @@ def main(argv=None):
         launch_time = 0.0 if launch_time is None else launch_time
         tables = str(args.tables or DEFAULT_TABLE_DIR)
         base = {"decision": dataclasses.asdict(decision), "launch_time_s": launch_time, "tables": tables,
-                "failure_rule": args.failure_rule}
+                "failure_rule": args.failure_rule, "duration_s": args.duration}
         dists = []
         if args.param:
             p = catalogue.get(args.param)
@@ -391,7 +396,8 @@ def main(argv=None):
     (out / "run.json").write_text(json.dumps({"argv": sys.argv if argv is None else argv, "seed": args.seed,
                                               "decision": base["decision"], "launch_time_s": launch_time,
                                               "distributions": dists, "summary": summary, "versions": _versions(),
-                                              "failure_rule": args.failure_rule, "code_fingerprint": _fingerprints(tables),
+                                              "failure_rule": args.failure_rule, "duration_s": args.duration,
+                                              "code_fingerprint": _fingerprints(tables),
                                               "started_unix": started, "finished_unix": time.time()}, indent=2,
                                              default=float) + "\n")
     if not args.quiet:

@@ -15,7 +15,7 @@ import pytest
 from nasp_drake.decision import Decision
 from nasp_drake.gnc import config as C
 from nasp_drake.simulation import fast
-from nasp_drake.simulation.diagram import build_ascent_diagram
+from nasp_drake.simulation.builders import build_ascent_diagram
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.vehicle import model as M

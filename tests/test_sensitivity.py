@@ -71,12 +71,13 @@ def test_a_failing_run_does_not_lose_the_sweep_and_a_rerun_skips_finished_runs(t
 def test_monte_carlo_with_sobol_indices(tmp_path, tables):
     assert main(["--monte-carlo", "4", "--dist", "bank=normal:0,0.5", "--dist", "initial_speed=uniform:-2,2",
                  "--seed", "3", "--sobol", "--tables", str(tables), "--out", str(tmp_path), "--workers", "1",
-                 "--quiet"]) == 0
+                 "--quiet", "--duration", "60"]) == 0
     summary = json.loads((tmp_path / "run.json").read_text())["summary"]
     assert summary["runs"] == 4 * (2 + 2) and summary["finished"] == summary["runs"]
     assert set(summary["sobol_payload"]) == {"bank", "initial_speed"}
     table = pd.read_csv(tmp_path / "sweep.csv")
     assert summary["success_rate"] == pytest.approx((~table["failed"]).mean())
+    assert json.loads((tmp_path / "run.json").read_text())["duration_s"] == 60.0
 
 
 def test_dask_local_cluster_runs_the_same_case(tables):
@@ -89,6 +90,12 @@ def test_dask_local_cluster_runs_the_same_case(tables):
         (i, remote), = list(DaskExecutor(client).map_unordered(run_case, [case]))
     local = run_case(case)
     assert i == 0 and remote["f1"] == local["f1"] and remote["termination_reason"] == local["termination_reason"]
+
+
+def test_duration_out_of_range_is_one_line(tmp_path, tables, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--param", "bank", "--tables", str(tables), "--out", str(tmp_path), "--duration", "0", "--quiet"])
+    assert exc.value.code == 2 and "--duration must be in (0, 4000]" in capsys.readouterr().err
 
 
 def test_statistics_helpers():

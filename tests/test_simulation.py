@@ -15,7 +15,7 @@ from nasp_drake.environment.gravity import gravity_potential
 from nasp_drake.flight_state import InitialConditions, initial_state
 from nasp_drake.orbit import cartesian_to_kepler_array, kepler_to_cartesian_kernel, KEP_RAAN
 from nasp_drake.simulation import fast
-from nasp_drake.simulation.diagram import build_open_loop_diagram
+from nasp_drake.simulation.builders import build_open_loop_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.simulation.termination import termination_limits
 from nasp_drake.vehicle import model as M

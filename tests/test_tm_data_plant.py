@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nasp_drake.decision import nominal_decision
-from nasp_drake.simulation.diagram import build_open_loop_diagram
+from nasp_drake.simulation.builders import build_open_loop_diagram
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.simulation.termination import termination_limits

@@ -3,7 +3,7 @@
     from nasp_drake.simulation.runner import simulate
     result = simulate(AscentScenario(), decision, path="drake")   # or path="fast"
 
-``path="drake"`` builds the closed-loop Drake Diagram (:func:`simulation.diagram.build_ascent_diagram`)
+``path="drake"`` builds the closed-loop Drake Diagram (:func:`simulation.builders.build_ascent_diagram`)
 and runs it with our fixed-step RK4 (:class:`simulation.rk4.FixedStepRK4Simulator`);
 ``path="fast"`` runs the fused compiled loop (:func:`simulation.evaluate.evaluate`). Both return an
 :class:`~nasp_drake.simulation.evaluate.AscentResult` (termination, objectives after the
@@ -62,7 +62,7 @@ def simulate(scenario: AscentScenario, decision: Decision, *, path: str = "fast"
 def _simulate_drake(scenario, decision, vehicle, trajectory, log_every, progress) -> AscentResult:
     import pandas as pd
 
-    from .diagram import build_ascent_diagram
+    from .builders import build_ascent_diagram
 
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
     diagram = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings),
@@ -206,7 +206,7 @@ def simulate_plant_check(check: PlantCheck, *, vehicle=None, table_dir=None, log
     :class:`~nasp_drake.simulation.rk4.SimulationResult` with ``maxima`` (dict) added."""
     from ..flight_state import InitialConditions
     from ..vehicle import model as M
-    from .diagram import build_open_loop_diagram
+    from .builders import build_open_loop_diagram
     from .rk4 import FixedStepRK4Simulator
 
     vehicle = vehicle if vehicle is not None else load_tables(table_dir)
