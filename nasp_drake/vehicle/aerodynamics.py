@@ -33,8 +33,8 @@ from .bundle import (B_CD, B_CL, B_CM, B_CM_Q, B_CN_BETA, B_CN_P, B_CN_R, B_CROL
                      surface_value)
 from .tables import table_ids
 
-# indices into the table-id vector ``tid`` (see aero_table_ids)
-(K_CD_BASIC, K_CL_BASIC, K_CM_BASIC, K_CY_BETA, K_CL_BETA, K_CN_BETA, K_CL_P, K_CL_R, K_CM_Q, K_CN_P, K_CN_R,
+# indices into the table-id vector ``tid`` (see aero_table_ids); K_CL_* is lift, K_ROLL_* the rolling moment Cl
+(K_CD_BASIC, K_CL_BASIC, K_CM_BASIC, K_CY_BETA, K_ROLL_BETA, K_CN_BETA, K_ROLL_P, K_ROLL_R, K_CM_Q, K_CN_P, K_CN_R,
  K_CD_EL, K_CY_EL, K_CL_EL, K_ROLL_EL, K_CM_EL, K_CN_EL,
  K_CD_ER, K_CY_ER, K_CL_ER, K_ROLL_ER, K_CM_ER, K_CN_ER,
  K_CD_RU, K_CY_RU, K_ROLL_RU, K_CM_RU, K_CN_RU,
