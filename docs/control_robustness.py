@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 import time
@@ -37,8 +36,9 @@ from scipy.stats import qmc
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from nasp_drake.decision import LATERAL_NAMES, LONGITUDINAL_NAMES, TABLE_8_13, Decision, nominal_decision  # noqa: E402
-from nasp_drake.gnc.config import CONTROL_LAWS, GncSettings  # noqa: E402
+from nasp_drake.decision import Decision, nominal_decision  # noqa: E402
+from nasp_drake.gnc.layout import CONTROL_LAWS  # noqa: E402
+from nasp_drake.gnc.settings import GncSettings  # noqa: E402
 from nasp_drake.environment.earth import R_EARTH_MEAN as R_EARTH  # noqa: E402
 from nasp_drake.gnc.objectives import TargetOrbit  # noqa: E402
 from nasp_drake.problem import resolve_bounds  # noqa: E402

@@ -31,7 +31,7 @@ _USES_NUMBA = re.compile(r"^(from numba|import numba)\b", re.MULTILINE)
 
 def kernel_sources(roots=KERNEL_ROOTS) -> list[Path]:
     """The inputs of the cache key, sorted: every .py file under ``roots`` that uses numba, and every module
-    of the package those import, transitively (kernels read the constants of e.g. gnc/config.py as globals)."""
+    of the package those import, transitively (kernels read the constants of e.g. gnc/layout.py as globals)."""
     pending = []
     for root in roots:
         if root.is_dir():

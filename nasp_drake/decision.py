@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .gnc import config as C
+from .gnc.settings import GncSettings, pack as pack_settings
 
 LONGITUDINAL_NAMES = tuple([f"gamma_{i}_deg" for i in range(1, 7)] + [f"alpha_{i}_deg" for i in range(1, 4)]
                            + ["pull_up_altitude_km", "cutoff_altitude_km", "max_equivalence_ratio"])
@@ -140,12 +140,12 @@ class Decision:
             raise ValueError(f"{path}: missing decision parameters {missing}")
         return cls(**data)
 
-    def gnc(self, settings: C.GncSettings = C.GncSettings(), heading_guidance=None) -> np.ndarray:
-        """The packed G&C vector (config.G_*) of this decision vector, SI units."""
+    def gnc(self, settings: GncSettings = GncSettings(), heading_guidance=None) -> np.ndarray:
+        """The packed G&C vector (layout.G_*) of this decision vector, SI units."""
         d = math.radians
         gammas = [d(getattr(self, f"gamma_{i}_deg")) for i in range(1, 7)]
         alphas = [d(getattr(self, f"alpha_{i}_deg")) for i in range(1, 4)]
-        return C.pack(settings, gammas, alphas, self.pull_up_altitude_km * 1e3, self.cutoff_altitude_km * 1e3,
+        return pack_settings(settings, gammas, alphas, self.pull_up_altitude_km * 1e3, self.cutoff_altitude_km * 1e3,
                       self.max_equivalence_ratio, heading_guidance=self.lateral if heading_guidance is None
                       else heading_guidance, delta_i0=d(self.delta_i0_deg), steepness=self.steepness,
                       x_half=self.x_half)
@@ -157,7 +157,7 @@ def nominal_decision(lateral=False, delta_i0_deg=0.0, steepness=3.0, x_half=0.5)
     return Decision(**centre, delta_i0_deg=delta_i0_deg, steepness=steepness, x_half=x_half, lateral=lateral)
 
 
-def launch_heading(decision: Decision, latitude=0.0, settings: C.GncSettings = C.GncSettings()) -> float:
+def launch_heading(decision: Decision, latitude=0.0, settings: GncSettings = GncSettings()) -> float:
     """Ground heading at take-off [rad] (Table 5.12): the commanded heading of eq 5.29 at h = 0, so a
     lateral run starts on its reference (eq 5.15-5.16 for the target inclination when delta_i0 = 0)."""
     from .environment.earth import OMEGA_EARTH, R_EARTH_MEAN

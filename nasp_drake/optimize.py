@@ -376,7 +376,6 @@ def _on_sigint(signum, frame):
     """First Ctrl-C: let the generation in progress finish within about one ascent (problem.INTERRUPTED
     makes the rest of it skip), then stop; a second Ctrl-C aborts at once (default handler)."""
     from . import problem as problem_module
-    from . import scaleout  # issue 14: where the batches run
     problem_module.INTERRUPTED = True
     signal.signal(signal.SIGINT, signal.default_int_handler)
     print("\ninterrupt: stopping after the current ascent (Ctrl-C again to abort at once)", file=sys.stderr,
@@ -425,7 +424,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         meta["finished_unix"] = None
         _atomic_write_text(run_json, json.dumps(meta, indent=2) + "\n")
     else:
-        from .gnc.config import GncSettings
+        from .gnc.settings import GncSettings
         take_off, empty = run_masses(config)
         base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule,
                               settings=GncSettings(control_law=config.control_law),

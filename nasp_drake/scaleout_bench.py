@@ -147,7 +147,7 @@ def main(argv=None):
                     print(f"{w:3d} workers, {k} runs at once, chunk {p['chunk']}: efficiency {p['efficiency']:.1%}")
         return 0
 
-    import distributed
+    import distributed  # noqa: F401  (fail early without dask[distributed])
     import pygmo as pg
 
     from . import scaleout

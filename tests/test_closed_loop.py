@@ -4,7 +4,6 @@ import numpy as np
 
 from nasp_drake.decision import launch_heading, nominal_decision
 from nasp_drake.flight_state import InitialConditions, initial_state
-from nasp_drake.gnc import config as C
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_ascent_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nasp_drake.frames import C_A_B, C_TG_AG, C_V_TG
-from nasp_drake.gnc import config as C
+from nasp_drake.gnc import layout as C
 from nasp_drake.gnc.attitude import body_rate_command, indi_increment, limit_command, pull_up_max_step
 from nasp_drake.gnc.chain import phase_for
 from nasp_drake.gnc.guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates,

@@ -38,7 +38,7 @@ def test_the_key_covers_kernels_and_what_they_import_but_not_the_command_line(tm
 
 def test_the_package_key_includes_the_modules_kernels_read_constants_from():
     names = {p.relative_to(REPO).as_posix() for p in K.kernel_sources()}
-    assert {"nasp_drake/simulation/fast.py", "nasp_drake/gnc/chain.py", "nasp_drake/gnc/config.py",
+    assert {"nasp_drake/simulation/fast.py", "nasp_drake/gnc/chain.py", "nasp_drake/gnc/layout.py",
             "nasp_drake/vehicle/model.py", "nasp_drake/mission.py"} <= names
     assert "nasp_drake/simulate.py" not in names and "nasp_drake/optimize.py" not in names
 

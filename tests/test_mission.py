@@ -10,7 +10,7 @@ from nasp_drake.environment.earth import MU_EARTH, R_EARTH_MEAN
 from nasp_drake.flight_state import InitialConditions, ground_heading_for_inclination
 from nasp_drake.environment.earth import OMEGA_EARTH
 from nasp_drake.gnc import objectives as J
-from nasp_drake.gnc.config import GncSettings
+from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.reference import TARGET_CIRCULAR_SPEED, HeadingLaw
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.runner import PlantCheck, scenario_with_masses

@@ -3,7 +3,6 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -242,6 +241,6 @@ def test_out_naming_a_file_or_a_read_only_folder_is_refused(tmp_path, tables, ca
 def test_missing_tables_and_thesis_scale_without_asking_are_refused(tmp_path, tables, capsys):
     _refused(capsys, ["--out", str(tmp_path / "o"), "--population", "8", "--generations", "1", "--tables",
                       str(tmp_path / "nowhere")], "no such folder")
-    err = _refused(capsys, ["--out", str(tmp_path / "o"), "--tables", str(tables)], "thesis scale", "150,300 ascents",
+    _refused(capsys, ["--out", str(tmp_path / "o"), "--tables", str(tables)], "thesis scale", "150,300 ascents",
                    "--thesis-scale", "--population 24 --generations 3")
     assert not (tmp_path / "o").exists()

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from nasp_drake.decision import Decision
-from nasp_drake.gnc import config as C
+from nasp_drake.gnc import layout as C
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_ascent_diagram
 from nasp_drake.simulation.evaluate import AscentScenario

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from nasp_drake.decision import nominal_decision
-from nasp_drake.gnc import config as C
+from nasp_drake.gnc import layout as C
+from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.guidance import alpha_indi
 from nasp_drake.gnc.robust import (hedged_flight_path_rate, limited_alpha_command, natural_pitch_moment_slope,
                                    q_scheduled_gain, saturation_hedged_alpha, neutral_surface)
@@ -81,12 +82,12 @@ def test_natural_pitch_moment_slope():
 
 
 def test_control_law_is_one_setting_packed_into_the_gnc_vector():
-    robust = nominal_decision().gnc(C.GncSettings())
-    thesis = nominal_decision().gnc(dataclasses.replace(C.GncSettings(), control_law="thesis"))
+    robust = nominal_decision().gnc(GncSettings())
+    thesis = nominal_decision().gnc(dataclasses.replace(GncSettings(), control_law="thesis"))
     assert robust[C.G_CONTROL_LAW] == C.LAW_ROBUST and thesis[C.G_CONTROL_LAW] == C.LAW_THESIS
     assert np.array_equal(np.delete(robust, C.G_CONTROL_LAW), np.delete(thesis, C.G_CONTROL_LAW))
     with pytest.raises(ValueError, match="control_law must be one of thesis, robust"):
-        C.GncSettings(control_law="fast")
+        GncSettings(control_law="fast")
 
 
 def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():

@@ -5,8 +5,8 @@ attack and bank (guidance, INDI / NDI) -> body-rate commands (NDI) -> surface or
 (INDI). Each stage reads the actuator vector as left by the previous one (``u_in``; the first
 stage gets the held commands of the last update, the INDI ``u0``), re-evaluates the vehicle
 model with it where the thesis does, and writes ``u_out`` and the command/diagnostics vector
-``cmd_out`` (config.C_*). The Drake systems in nasp_drake.systems.gnc call one stage each; the
-fast path calls all five in this order. The phase (config.PHASE_*) is latched: it only advances.
+``cmd_out`` (layout.C_*). The Drake systems in nasp_drake.systems.gnc call one stage each; the
+fast path calls all five in this order. The phase (layout.PHASE_*) is latched: it only advances.
 """
 
 import math
@@ -15,13 +15,12 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..flight_state import (FS_ANGLE_OF_ATTACK, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
-                            FS_LATITUDE, FS_RADIUS, FS_SIDESLIP, FS_SIZE, FS_VELOCITY_EAST,
-                            FS_VELOCITY_NORTH, FS_ALTITUDE, flight_state_kernel)
+from ..flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING, FS_LATITUDE,
+                            FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH, flight_state_kernel)
 from ..vehicle import aerodynamics as A
 from ..vehicle import bundle as V
 from ..vehicle import model as M
-from . import config as C
+from . import layout as C
 from .attitude import (body_rate_command, indi_increment, limit_command, pull_up_max_step, rcs_effectiveness,
                        surface_effectiveness)
 from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates, velocity_virtual_control,
@@ -93,7 +92,7 @@ class Evaluation(NamedTuple):
     vectors: np.ndarray  # (W_SIZE, 3) work vectors of the stage laws (W_*)
     u_a: np.ndarray  # (model.U_SIZE) actuators between stages
     u_b: np.ndarray
-    c_a: np.ndarray  # (config.C_SIZE) commands between stages
+    c_a: np.ndarray  # (layout.C_SIZE) commands between stages
     c_b: np.ndarray
 
 
@@ -249,7 +248,7 @@ def stage_throttle(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_o
 @njit(cache=True)
 def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_trim` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
-    env, loads, fs = ev.env, ev.loads, ev.fs
+    loads = ev.loads
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     cmd_out[C.C_ELEVON_TRIM] = 0.0
@@ -453,7 +452,7 @@ def vertical_frame_rate_in_body(x, fs, params, out):
 @njit(cache=True)
 def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_rates` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
-    env, loads, fs = ev.env, ev.loads, ev.fs
+    loads, fs = ev.loads, ev.fs
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     if phase == C.PHASE_ASCENT:
@@ -484,7 +483,7 @@ def stage_rates(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out)
 @njit(cache=True)
 def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_deflections` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
-    env, loads, fs = ev.env, ev.loads, ev.fs
+    loads = ev.loads
     u_out[:] = u_in
     cmd_out[:] = cmd_in
     omega = x[M.X_RATE:M.X_RATE + 3]
@@ -508,7 +507,7 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
             for k in (M.U_ELEVON_LEFT, M.U_ELEVON_RIGHT, M.U_RUDDER):
                 u_out[k] = RB.neutral_surface(u_in[k], gnc[C.G_MAX_STEP])
         return
-    mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
+    alpha = loads[M.L_ALPHA]
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]
     eff = surface_effectiveness(
         qdyn, s_ref, b_ref, c_ref, loads[M.L_X_CG], alpha,

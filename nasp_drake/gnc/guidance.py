@@ -7,7 +7,6 @@ velocity, z down in the vertical plane, y to the right; F_V, F_gamma (positive u
 
 import math
 
-import numpy as np
 from numba import njit
 
 from ..vehicle.heating import CHAPMAN_C_SI

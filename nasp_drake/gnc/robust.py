@@ -1,6 +1,6 @@
 """The robust pitch loop (issue 12): small laws that keep the vehicle under control, on plain floats.
 
-Selected by ``GncSettings.control_law = "robust"`` (the default; slot config.G_CONTROL_LAW); with
+Selected by ``GncSettings.control_law = "robust"`` (the default; slot layout.G_CONTROL_LAW); with
 ``"thesis"`` the stage kernels of gnc.chain run the laws of thesis chapter 6 unchanged. Why each law
 exists, from the failure mechanisms measured on the thesis laws (docs/control_robustness.md):
 

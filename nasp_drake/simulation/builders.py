@@ -116,7 +116,7 @@ class AscentDiagram(PlantDiagram):
         last = self.stages[-1]
         cmd = last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context))
         import math
-        from ..gnc import config as C
+        from ..gnc import layout as C
         row["phase"] = C.PHASE_NAMES[int(cmd[C.C_PHASE])]
         row["gamma_ref_deg"] = math.degrees(cmd[C.C_GAMMA_REF])
         row["heading_ref_deg"] = math.degrees(cmd[C.C_HEADING_REF])
@@ -130,7 +130,7 @@ class AscentDiagram(PlantDiagram):
 
 def build_ascent_diagram(vehicle, params, gnc, period=GNC_PERIOD_S, actuator_bias=None) -> AscentDiagram:
     """Plant and environment with the G&C chain of thesis Fig 7.5 closing the loop through the hold."""
-    from ..gnc import config as C
+    from ..gnc import layout as C
     from ..systems.gnc import STAGES, PhaseManager
 
     builder = DiagramBuilder()

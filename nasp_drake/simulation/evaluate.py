@@ -18,10 +18,10 @@ from numba import njit, prange
 
 from ..decision import Decision, launch_heading
 from ..flight_state import InitialConditions, initial_state
-from ..gnc import config as C
+from ..gnc import layout as C
+from ..gnc.settings import GncSettings
 from ..gnc.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, TargetOrbit, ascent_objectives
 from ..mission import MISSION
-from ..orbit import cartesian_to_kepler_array
 from ..vehicle import model as M
 from ..vehicle.bundle import new_aero_point
 from .. import budget as B
@@ -39,7 +39,7 @@ class AscentScenario:
     empty_mass_kg: float = MISSION.masses.empty_mass_kg  # [kg] default preset (mission.MASS_PRESETS)
     duration_s: float = MISSION.limits.duration_max_s  # [s] time limit of Table 5.11
     dt_s: float = 0.1  # [s] RK4 step = G&C period (section 7.2.3)
-    settings: C.GncSettings = C.GncSettings()  # gains and limits of chapter 6
+    settings: GncSettings = GncSettings()  # gains and limits of chapter 6
     # initial-state offsets (sensitivity studies); zero reproduces Tables 5.12-5.13
     speed_scale: float = 1.0  # [-] multiplies the 170 m/s take-off ground speed
     flight_path_angle_offset_rad: float = 0.0  # [rad]

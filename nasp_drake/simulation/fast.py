@@ -7,7 +7,7 @@ runs the G&C chain (gnc.chain.gnc_update) at each update instant. The vehicle is
 chain.Evaluation): the per-step kernels allocate nothing.
 
 Log rows (``LOG_*`` layout): time, state (model.X_*), held actuator commands (model.U_*), G&C
-commands (config.C_*), the delta-V budget so far (budget.B_*).
+commands (layout.C_*), the delta-V budget so far (budget.B_*).
 
 The delta-V budget (nasp_drake.budget, thesis eqs 8.3-8.8) is integrated with the state: its rates
 are evaluated at the four RK4 stages from the same loads and combined with the same weights, as
@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from .. import budget as B
-from ..gnc import config as C
+from ..gnc import layout as C
 from ..gnc.chain import gnc_update, new_evaluation, phase_for
 from ..vehicle import bundle as V
 from ..vehicle import model as M

@@ -123,7 +123,7 @@ class _UpdateInstantLog:
         self.updates = 0
 
     def _commands(self, context) -> dict:
-        from ..gnc import config as C
+        from ..gnc import layout as C
 
         last = self.diagram.stages[-1]
         cmd = last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context))

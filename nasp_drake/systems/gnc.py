@@ -2,10 +2,10 @@
 
 Every stage system has the same ports:
 
-    inputs:  ``state`` (14, plant state), ``phase`` (1, config.PHASE_*), ``actuators_in`` (9, the
+    inputs:  ``state`` (14, plant state), ``phase`` (1, layout.PHASE_*), ``actuators_in`` (9, the
              actuator vector as left by the previous stage; the first stage reads the held
-             commands of the last update, the INDI u0), ``commands_in`` (config.C_SIZE)
-    outputs: ``actuators_out`` (9), ``commands_out`` (config.C_SIZE: phase, gamma_ref, heading_ref,
+             commands of the last update, the INDI u0), ``commands_in`` (layout.C_SIZE)
+    outputs: ``actuators_out`` (9), ``commands_out`` (layout.C_SIZE: phase, gamma_ref, heading_ref,
              alpha_cmd, bank_cmd, beta_cmd, p/q/r_cmd, speed_max, nu_V, gammadot0, chidot0; SI, rad)
 
 and direct feedthrough: its outputs are computed at each update instant from the inputs, in the
@@ -18,7 +18,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from ..gnc import chain
-from ..gnc import config as C
+from ..gnc import layout as C
 from ..vehicle import model as M
 from ..vehicle.data import VehicleData
 

@@ -26,7 +26,6 @@ rate relative to the rotating atmosphere, so a vehicle at rest on the ground fee
 
 import math
 
-import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
@@ -41,8 +40,6 @@ from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_scalar
 X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE = 0, 3, 6, 10, 13, 14
 (U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD, U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION,
  U_RCS_X, U_RCS_Y, U_RCS_Z, U_SIZE) = range(10)
-ACTUATOR_NAMES = ("elevon_left_rad", "elevon_right_rad", "rudder_rad", "canard_rad", "equivalence_ratio",
-                  "thrust_elevation_rad", "rcs_cx", "rcs_cy", "rcs_cz")
 E_ALTITUDE, E_TEMPERATURE, E_PRESSURE, E_DENSITY, E_SPEED_OF_SOUND, E_GRAVITY, E_SIZE = 0, 1, 2, 3, 4, 5, 8
 
 # parameter vector

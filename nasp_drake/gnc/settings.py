@@ -1,58 +1,27 @@
-"""Settings of the guidance, control and trim laws, packed into one float vector for the kernels.
+"""Settings of the guidance, control and trim laws (thesis chapter 6) and their packing for the kernels.
 
-:class:`GncSettings` holds every gain and limit of thesis chapter 6 with its source;
-:func:`pack` turns it (plus the reference-trajectory nodes of a decision vector) into the
-``G_*`` layout that the stage kernels read.
+:class:`GncSettings` holds every gain and limit with its source; :func:`pack` turns it (plus the
+reference-trajectory nodes of a decision vector) into the ``G_*`` vector laid out in
+:mod:`nasp_drake.gnc.layout`.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from .. import mission
-
-DEG = math.pi / 180.0
-
-PHASE_ASCENT, PHASE_PULL_UP, PHASE_COAST = 0, 1, 2
-PHASE_NAMES = ("ascent", "pull_up", "coast")
-
-N_GAMMA_NODES = 6
-N_ALPHA_NODES = 3
-
-#: values of the G_CONTROL_LAW slot (GncSettings.control_law): the thesis-faithful laws of chapter 6, or the
-#: robust pitch loop of nasp_drake.gnc.robust (hedged alpha INDI, q-scheduled gains, pull-up alpha
-#: limiter, minimum-loss trim allocation). See docs/control_robustness.md.
-CONTROL_LAWS = ("thesis", "robust")
-LAW_THESIS, LAW_ROBUST = 0.0, 1.0
-
-_names = [
-    "K_V", "K_GAMMA", "K_CHI", "K_BANK_1", "K_ALPHA_1", "K_BETA_1", "K_BANK_2", "K_ALPHA_2", "K_BETA_2",
-    "K_P", "K_Q", "K_R", "NU_V_CAP", "Q_LIMIT", "HEAT_LIMIT", "PHI_MAX", "ALPHA_MIN", "ALPHA_MAX",
-    "ELEVON_LIMIT", "RUDDER_LIMIT", "CANARD_LIMIT", "TVC_LIMIT", "MAX_STEP", "NU_GAMMA_WEIGHT",
-    "H_PULL_UP", "H_CUTOFF", "HEADING_GUIDANCE", "TARGET_INCLINATION", "DELTA_I0", "STEEPNESS", "X_HALF",
-    "TARGET_SPEED", "CANARD_MACH", "CONTROL_LAW",
-    "Q_SCHEDULE_REF", "GAIN_FLOOR", "ALPHA_ERROR_ASCENT", "ALPHA_ERROR_PULL_UP", "TVC_MARGIN",
-    "ELEVON_TRIM_SHARE", "PULL_UP_SPEED_MIN", "ELEVON_TRIM_MAX",
-]
-for _i, _n in enumerate(_names):
-    globals()["G_" + _n] = _i
-G_GAMMA_H = len(_names)
-G_GAMMA = G_GAMMA_H + N_GAMMA_NODES
-G_GAMMA_D = G_GAMMA + N_GAMMA_NODES
-G_ALPHA_H = G_GAMMA_D + N_GAMMA_NODES
-G_ALPHA = G_ALPHA_H + N_ALPHA_NODES
-G_ALPHA_D = G_ALPHA + N_ALPHA_NODES
-G_SIZE = G_ALPHA_D + N_ALPHA_NODES
-
-# command / diagnostics vector passed along the G&C chain
-(C_PHASE, C_GAMMA_REF, C_HEADING_REF, C_ALPHA_CMD, C_BANK_CMD, C_BETA_CMD, C_P_CMD, C_Q_CMD, C_R_CMD,
- C_SPEED_MAX, C_NU_V, C_GAMMADOT0, C_CHIDOT0, C_ELEVON_TRIM, C_SIZE) = range(15)
-COMMAND_NAMES = ("phase", "gamma_ref_rad", "heading_ref_rad", "alpha_cmd_rad", "bank_cmd_rad", "beta_cmd_rad",
-                 "p_cmd_rads", "q_cmd_rads", "r_cmd_rads", "speed_max_ms", "nu_v_ms2", "gammadot0_rads",
-                 "chidot0_rads", "elevon_trim_rad")
+from .layout import (
+    CONTROL_LAWS, DEG, LAW_ROBUST, LAW_THESIS, N_ALPHA_NODES, N_GAMMA_NODES, G_ALPHA, G_ALPHA_D,
+    G_ALPHA_ERROR_ASCENT, G_ALPHA_ERROR_PULL_UP, G_ALPHA_H, G_ALPHA_MAX, G_ALPHA_MIN, G_CANARD_LIMIT,
+    G_CANARD_MACH, G_CONTROL_LAW, G_DELTA_I0, G_ELEVON_LIMIT, G_ELEVON_TRIM_MAX, G_ELEVON_TRIM_SHARE,
+    G_GAIN_FLOOR, G_GAMMA, G_GAMMA_D, G_GAMMA_H, G_HEADING_GUIDANCE, G_HEAT_LIMIT, G_H_CUTOFF, G_H_PULL_UP,
+    G_K_ALPHA_1, G_K_ALPHA_2, G_K_BANK_1, G_K_BANK_2, G_K_BETA_1, G_K_BETA_2, G_K_CHI, G_K_GAMMA, G_K_P, G_K_Q,
+    G_K_R, G_K_V, G_MAX_STEP, G_NU_GAMMA_WEIGHT, G_NU_V_CAP, G_PHI_MAX, G_PULL_UP_SPEED_MIN, G_Q_LIMIT,
+    G_Q_SCHEDULE_REF, G_RUDDER_LIMIT, G_SIZE, G_STEEPNESS, G_TARGET_INCLINATION, G_TARGET_SPEED, G_TVC_LIMIT,
+    G_TVC_MARGIN, G_X_HALF,
+)
 
 
 @dataclass(frozen=True)
