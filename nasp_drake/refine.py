@@ -23,6 +23,10 @@ generation and all refinement points; the front of the global search alone is ke
    halving the step when none improves (initial step 5 % of the box, stop at 0.3 % or after
    ``--local-iterations`` polls). Derivative-free because the objectives are piecewise smooth
    in the nodes and jump at the termination events; a gradient method would need smoothing.
+   ``--accuracy F2`` aims the refinement at the report's selection (accurate individuals, f2 <= F2,
+   thesis 8.3.4): it starts from the front members that meet F2 and, where too few do, from the most
+   accurate others, which first search their way down to F2 (a lexicographic penalty) and then
+   minimise f1 under it.
 
 The run's own problem (scenario, target orbit, bounds, masses, settings) is read back from its
 ``checkpoint.pkl``, so the refinement flies exactly the ascents the optimiser flew.
@@ -49,6 +53,8 @@ TABLE_8_14 = {
     -7200: ((-44.9, -25.0), (-3.0, -2.0), (0.7, 0.9)),
 }
 TARGET_ALTITUDE_REASON = "target_altitude_reached"
+#: score offset of a feasible point above the accuracy cap in a ``reach`` compass search (f1 is <= 1)
+REACH_OFFSET = 10.0
 
 
 class RefineError(Exception):
@@ -149,11 +155,15 @@ def sobol_points(lower, upper, n: int, seed: int) -> np.ndarray:
 
 
 def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, min_step=0.003,
-                   log: list | None = None):
+                   log: list | None = None, reach: bool = False):
     """Epsilon-constraint compass search from x0: minimise f1 with f2 <= f2_cap and a feasible ascent.
 
-    Steps are fractions of the box (upper - lower); every polled point is appended to ``log``
-    (a list of one-row tables). Returns (best x, best f1).
+    ``reach=True`` starts from a point that does not meet the cap yet: a feasible point above the cap
+    scores ``REACH_OFFSET + f2`` (worse than any point under the cap, f1 <= 1), so the search first
+    drives f2 down to the cap and then minimises f1 under it (a lexicographic penalty; infeasible points
+    score inf either way). Steps are fractions of the box (upper - lower); every polled point is
+    appended to ``log`` (a list of one-row tables). Returns (best x, best score): the score is f1 once
+    the cap is met, ``REACH_OFFSET + f2`` while it is not, inf if nothing feasible was found.
     """
     span = np.where(upper > lower, upper - lower, 1.0)
     x = np.clip(np.asarray(x0, dtype=float), lower, upper)
@@ -162,8 +172,11 @@ def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, m
         log.append(start)
 
     def score(table):
-        ok = is_feasible(table) & (table["f2"].to_numpy() <= f2_cap)
-        return np.where(ok, table["f1"].to_numpy(), np.inf)
+        feasible = is_feasible(table)
+        f2 = table["f2"].to_numpy()
+        ok = feasible & (f2 <= f2_cap)
+        above = np.where(feasible, REACH_OFFSET + f2, np.inf) if reach else np.inf
+        return np.where(ok, table["f1"].to_numpy(), above)
 
     best = float(score(start)[0])
     step = step0
@@ -210,9 +223,34 @@ def merge_front(run_dir: Path, names) -> pd.DataFrame:
     return front
 
 
+def local_starts(front: pd.DataFrame, k: int, accuracy: float | None) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
+    """The front members the local refinement starts from, each with its f2 cap and whether it must reach it.
+
+    Without ``accuracy``: k members spread along the front (sorted by f1), each capped at its own f2.
+    With ``accuracy`` (the report's selection threshold, thesis 8.3.4): k members spread over the front
+    members that already meet it, capped at their own f2; if fewer than k meet it, the rest are the
+    most accurate members above it, which must first reach ``accuracy`` (``reach``).
+    """
+    front = front.sort_values("f1").reset_index(drop=True)
+    if accuracy is None:
+        picks = np.unique(np.linspace(0, len(front) - 1, min(k, len(front))).round().astype(int))
+        starts = front.iloc[picks]
+        return starts, starts["f2"].to_numpy(dtype=float), np.zeros(len(starts), dtype=bool)
+    good = front[front["f2"] <= accuracy].reset_index(drop=True)
+    picks = np.unique(np.linspace(0, len(good) - 1, min(k, len(good))).round().astype(int)) if len(good) else []
+    chosen = good.iloc[picks]
+    rest = front[front["f2"] > accuracy].sort_values("f2").head(k - len(chosen))
+    starts = pd.concat([chosen, rest])
+    caps = np.concatenate([chosen["f2"].to_numpy(dtype=float), np.full(len(rest), float(accuracy))])
+    reach = np.concatenate([np.zeros(len(chosen), dtype=bool), np.ones(len(rest), dtype=bool)])
+    return starts, caps, reach
+
+
 def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations: int = 8, box: str = "thesis",
-               seed: int = 2022, quiet: bool = False) -> dict:
-    """Sobol sample and local refinement of one run; returns counts and the best payloads before/after."""
+               seed: int = 2022, quiet: bool = False, accuracy: float | None = None) -> dict:
+    """Sobol sample and local refinement of one run; returns counts and the best payloads before/after.
+
+    ``accuracy``: see :func:`local_starts` (None: the thesis-agnostic spread along the front)."""
     run_dir = Path(run_dir)
     problem = load_problem(run_dir)
     gens = sorted((run_dir / "generations").glob("gen_*.csv"))
@@ -240,18 +278,18 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
         if front.empty:
             out["local_starts"] = 0
         else:
-            picks = np.unique(np.linspace(0, len(front) - 1, min(local, len(front))).round().astype(int))
+            starts, caps, reach = local_starts(front, local, accuracy)
             log = []
             # the local box: the refined box, widened to hold the starting points
-            starts = front.iloc[picks]
             x_starts = starts[list(problem.names)].to_numpy(dtype=float)
             lo, hi = np.minimum(lower, x_starts.min(axis=0)), np.maximum(upper, x_starts.max(axis=0))
             for i, (_, row) in enumerate(starts.iterrows()):
                 if not quiet:
                     print(f"{run_dir}: local refinement {i + 1}/{len(starts)} from f1 {row['f1']:.4f}, "
-                          f"f2 {row['f2']:.4f}", flush=True)
-                compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(row["f2"]), lo, hi,
-                               max_polls=local_iterations, log=log)
+                          f"f2 {row['f2']:.4f}" + (f" (first down to f2 <= {caps[i]:g})" if reach[i] else ""),
+                          flush=True)
+                compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(caps[i]), lo, hi,
+                               max_polls=local_iterations, log=log, reach=bool(reach[i]))
             table = pd.concat(log, ignore_index=True)
             _atomic_csv(run_dir / "refine_local.csv", table)
             out["local_starts"] = len(starts)
@@ -277,11 +315,16 @@ def main(argv=None) -> int:
     parser.add_argument("--box", default="thesis", choices=("thesis", "derived"),
                         help="thesis: Tables 8.13/8.14; derived: the thesis's rule on this run (default thesis)")
     parser.add_argument("--seed", type=int, default=2022, help="Sobol scrambling seed (default 2022)")
+    parser.add_argument("--accuracy", type=float, default=None, metavar="F2",
+                        help="start the local refinement from front members with f2 <= F2 (the report's 0.02), "
+                             "or drive the most accurate ones down to it first (default: spread along the front)")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     for name in ("sobol", "local", "local_iterations"):
         if getattr(args, name) < 0:
             parser.exit(2, f"error: --{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}\n")
+    if args.accuracy is not None and not (0.0 < args.accuracy < 1.0):
+        parser.exit(2, f"error: --accuracy must be in (0, 1), got {args.accuracy}\n")
     if args.seed < 0:
         parser.exit(2, f"error: --seed must be >= 0, got {args.seed}\n")
     path = args.path
@@ -292,7 +335,8 @@ def main(argv=None) -> int:
         parser.exit(2, f"error: {path} holds no run (no checkpoint.pkl)\n")
     for run in runs:
         try:
-            out = refine_run(run, args.sobol, args.local, args.local_iterations, args.box, args.seed, args.quiet)
+            out = refine_run(run, args.sobol, args.local, args.local_iterations, args.box, args.seed, args.quiet,
+                             args.accuracy)
         except RefineError as exc:
             print(f"error: {exc}", file=sys.stderr)
             continue

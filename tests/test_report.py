@@ -133,6 +133,37 @@ def test_compass_search_finds_the_constrained_minimum(monkeypatch):
     assert sum(len(t) for t in log) > 10
 
 
+def test_compass_search_in_reach_mode_first_meets_the_cap_then_minimises_f1(monkeypatch):
+    """Start at f2 = x_0 = 0.9 above the cap 0.5: a plain search has nothing feasible to improve on and stays;
+    the reach search walks x_0 down to the cap and then finds the constrained minimum (0.5, c_1)."""
+    c = np.array([0.8, 0.3])
+
+    def fake(problem, points):
+        points = np.atleast_2d(points)
+        return pd.DataFrame({"a": points[:, 0], "b": points[:, 1], "f1": ((points - c) ** 2).sum(axis=1) / 2,
+                             "f2": points[:, 0], "termination_reason": "target_altitude_reached", "failed": False})
+
+    monkeypatch.setattr(R, "evaluate_points", fake)
+    x, best = R.compass_search(_Problem(), [0.9, 0.9], 0.5, np.zeros(2), np.ones(2), max_polls=300, step0=0.05,
+                               min_step=1e-4)
+    assert best == np.inf and list(x) == [0.9, 0.9]
+    x, best = R.compass_search(_Problem(), [0.9, 0.9], 0.5, np.zeros(2), np.ones(2), max_polls=300, step0=0.05,
+                               min_step=1e-4, reach=True)
+    assert x[0] == pytest.approx(0.5, abs=2e-4) and x[1] == pytest.approx(0.3, abs=2e-4)
+    assert best == pytest.approx(0.045, abs=1e-3)
+
+
+def test_local_starts_prefer_accurate_members_and_fill_with_the_most_accurate_others():
+    front = pd.DataFrame({"f1": [0.1, 0.2, 0.3, 0.4, 0.5], "f2": [0.30, 0.10, 0.015, 0.05, 0.01]})
+    starts, caps, reach = R.local_starts(front, 3, 0.02)
+    assert list(starts["f2"]) == [0.015, 0.01, 0.05]  # both accurate ones, then the most accurate other
+    np.testing.assert_allclose(caps, [0.015, 0.01, 0.02])
+    assert list(reach) == [False, False, True]
+    starts, caps, reach = R.local_starts(front, 3, None)  # spread along the front, own caps
+    assert list(starts["f1"]) == [0.1, 0.3, 0.5] and not reach.any()
+    np.testing.assert_allclose(caps, [0.30, 0.015, 0.01])
+
+
 def test_report_flies_the_selected_individual_and_its_budget_closes(tmp_path):
     """The example vector (TM data) as the one feasible individual of a run: the report flies it again on the
     fast path (mass preset of its run.json) and its delta-V budget closes to the speed after circularisation."""
@@ -150,3 +181,26 @@ def test_report_flies_the_selected_individual_and_its_budget_closes(tmp_path):
     assert abs(b["closure_ground_rel"]) < 5e-3 and abs(b["closure_inertial_rel"]) < 5e-3
     assert b["dv_initial_ground_ms"] == pytest.approx(170.0, rel=1e-6) and b["thesis_ideal_ms"] == 11289
     assert (tmp_path / "report" / "altitude_velocity.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--sobol", "-1"], "--sobol must be >= 0, got -1"),
+    (["--accuracy", "2"], "--accuracy must be in (0, 1), got 2.0"),
+    (["--accuracy", "nan"], "--accuracy must be in (0, 1), got nan"),
+    (["--seed", "-3"], "--seed must be >= 0, got -3"),
+])
+def test_refine_refuses_bad_settings_with_one_line(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as exit_info:
+        R.main([str(tmp_path)] + args)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_refine_refuses_a_folder_without_runs(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        R.main([str(tmp_path / "none")])
+    assert exit_info.value.code == 2 and "no such directory" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        R.main([str(tmp_path)])
+    assert "holds no run" in capsys.readouterr().err
