@@ -156,8 +156,10 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
         out["drake_s_per_ascent"] = time.perf_counter() - t
         out["drake_cpu_s_per_ascent"] = time.process_time() - c
         out["drake_us_per_step"] = out["drake_s_per_ascent"] / max(res.steps, 1) * 1e6
+        # the diagram's continuous state also holds the delta-V budget: compare the plant's 14 states
+        plant_state = d.plant_state(sim.context)
         out["drake_matches_fast"] = bool(res.reason == warm.termination_reason and np.max(
-            np.abs(res.state - warm.final_state) / np.maximum(np.abs(res.state), 1.0)) < 1e-9)
+            np.abs(plant_state - warm.final_state) / np.maximum(np.abs(plant_state), 1.0)) < 1e-9)
         say(f"  Drake path {out['drake_s_per_ascent']:.2f} s ({res.reason}); same final state as the fast path: "
             f"{out['drake_matches_fast']}")
     else:

@@ -5,6 +5,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import budget as B
 from ..vehicle import model as M
+from .compiled import entry_point
 
 
 class DeltaVBudget(LeafSystem):
@@ -28,14 +29,16 @@ class DeltaVBudget(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._env_port = self.DeclareVectorInputPort("environment", M.E_SIZE)
         self._loads_port = self.DeclareVectorInputPort("loads", M.L_SIZE)
+        self._rates = np.empty(B.B_SIZE)
+        self._budget_rates = entry_point(B.budget_rates, np.zeros(M.X_SIZE), np.zeros(M.E_SIZE), np.zeros(M.L_SIZE),
+                                         self._omega, self._rates)
         self.DeclareVectorOutputPort("delta_v_budget", B.B_SIZE, self._calc_output,
                                      prerequisites_of_calc={self.xc_ticket()})
 
     def DoCalcTimeDerivatives(self, context, derivatives):
-        rates = np.empty(B.B_SIZE)
-        B.budget_rates(self._state_port.Eval(context), self._env_port.Eval(context), self._loads_port.Eval(context),
-                       self._omega, rates)
-        derivatives.get_mutable_vector().SetFromVector(rates)
+        self._budget_rates(self._state_port.Eval(context), self._env_port.Eval(context),
+                           self._loads_port.Eval(context), self._omega, self._rates)
+        derivatives.get_mutable_vector().SetFromVector(self._rates)
 
     def _calc_output(self, context, output: BasicVector):
         output.SetFromVector(context.get_continuous_state_vector().CopyToVector())

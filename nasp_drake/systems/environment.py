@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..vehicle import model as M
+from .compiled import entry_point
 
 
 class EnvironmentSystem(LeafSystem):
@@ -21,8 +22,10 @@ class EnvironmentSystem(LeafSystem):
         self._params = np.asarray(params, dtype=float).copy()
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._out = np.empty(M.E_SIZE)
-        self.DeclareVectorOutputPort("environment", M.E_SIZE, self._calc_environment)
+        self._environment_kernel = entry_point(M.environment_kernel, np.zeros(M.X_SIZE), self._params, self._out)
+        self.DeclareVectorOutputPort("environment", M.E_SIZE, self._calc_environment,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
 
     def _calc_environment(self, context, output: BasicVector):
-        M.environment_kernel(self._state_port.Eval(context), self._params, self._out)
+        self._environment_kernel(self._state_port.Eval(context), self._params, self._out)
         output.SetFromVector(self._out)

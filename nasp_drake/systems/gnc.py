@@ -21,6 +21,7 @@ from ..gnc import chain
 from ..gnc import layout as C
 from ..vehicle import model as M
 from ..vehicle.data import VehicleData
+from .compiled import entry_point
 
 
 class PhaseManager(LeafSystem):
@@ -36,7 +37,9 @@ class PhaseManager(LeafSystem):
         self._gnc = np.asarray(gnc, dtype=float).copy()
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._phase_state = self.DeclareDiscreteState(1)
-        self.DeclareVectorOutputPort("phase", 1, self._calc_phase)
+        self._phase_for = entry_point(chain.phase_for, 0, 0.0, self._gnc, 0.0)
+        self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
+                                     prerequisites_of_calc={self.xd_ticket(), self.all_input_ports_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def _phase(self, context):
@@ -45,7 +48,7 @@ class PhaseManager(LeafSystem):
         altitude = np.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2) - self._params[M.P_R_EARTH]
         stored = int(context.get_discrete_state(self._phase_state).get_value()[0])
         speed = np.sqrt(x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2 + x[M.X_VELOCITY + 2] ** 2)
-        return chain.phase_for(stored, altitude, self._gnc, speed)
+        return self._phase_for(stored, float(altitude), self._gnc, float(speed))
 
     def _calc_phase(self, context, output: BasicVector):
         output.SetAtIndex(0, float(self._phase(context)))
@@ -67,26 +70,32 @@ class _GncStage(LeafSystem):
         self._phase = self.DeclareVectorInputPort("phase", 1)
         self._u_in = self.DeclareVectorInputPort("actuators_in", M.U_SIZE)
         self._cmd_in = self.DeclareVectorInputPort("commands_in", C.C_SIZE)
-        # both outputs come from one kernel call per context change: a cache entry holds [u_out, cmd_out]
+        # both outputs come from one kernel call per context change: a cache entry holds (u_out, cmd_out),
+        # which the kernel writes in place
         self._result = self.DeclareCacheEntry(
-            "stage result [actuators_out, commands_out]",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(M.U_SIZE + C.C_SIZE)), calc=self._calc_result),
+            "stage result (actuators_out, commands_out)",
+            ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(M.U_SIZE), np.zeros(C.C_SIZE))),
+                          calc=self._calc_result),
             {self.time_ticket(), self.all_input_ports_ticket()})
-        self.DeclareVectorOutputPort("actuators_out", M.U_SIZE, self._calc_actuators)
-        self.DeclareVectorOutputPort("commands_out", C.C_SIZE, self._calc_commands)
+        u, c = np.zeros(M.U_SIZE), np.zeros(C.C_SIZE)
+        self._stage = entry_point(type(self)._kernel, 0.0, np.zeros(M.X_SIZE), u, c, 0, self._params, self._gnc,
+                                  self._bundle, self._evaluation, u, c)
+        self.DeclareVectorOutputPort("actuators_out", M.U_SIZE, self._calc_actuators,
+                                     prerequisites_of_calc={self._result.ticket()})
+        self.DeclareVectorOutputPort("commands_out", C.C_SIZE, self._calc_commands,
+                                     prerequisites_of_calc={self._result.ticket()})
 
     def _calc_result(self, context, value):
-        out = np.empty(M.U_SIZE + C.C_SIZE)
-        type(self)._kernel(context.get_time(), self._state.Eval(context), self._u_in.Eval(context),
-                           self._cmd_in.Eval(context), int(self._phase.Eval(context)[0]), self._params, self._gnc,
-                           self._bundle, self._evaluation, out[:M.U_SIZE], out[M.U_SIZE:])
-        value.set_value(out)
+        u_out, cmd_out = value.get_mutable_value()
+        self._stage(context.get_time(), self._state.Eval(context), self._u_in.Eval(context), self._cmd_in.Eval(context),
+                    int(self._phase.Eval(context)[0]), self._params, self._gnc, self._bundle, self._evaluation,
+                    u_out, cmd_out)
 
     def _calc_actuators(self, context, output: BasicVector):
-        output.SetFromVector(self._result.Eval(context)[:M.U_SIZE])
+        output.SetFromVector(self._result.Eval(context)[0])
 
     def _calc_commands(self, context, output: BasicVector):
-        output.SetFromVector(self._result.Eval(context)[M.U_SIZE:])
+        output.SetFromVector(self._result.Eval(context)[1])
 
 
 class ThrottleGuidance(_GncStage):

@@ -1,12 +1,14 @@
 """VehiclePlant: the 6-DoF winged-cone vehicle as a Drake LeafSystem over the model kernels."""
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, ContinuousStateIndex, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, ContinuousStateIndex, LeafSystem, ValueProducer
 
 from ..flight_state import FS_SIZE, flight_state_kernel
 from ..vehicle import model as M
 from ..vehicle.bundle import new_aero_point
 from ..vehicle.data import VehicleData
+from .compiled import entry_point
 
 # flight-condition vector: the flight_state FS_* layout followed by these
 FC_MACH, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_AXIAL_ACCELERATION, FC_SIZE = FS_SIZE, FS_SIZE + 1, FS_SIZE + 2, FS_SIZE + 3, FS_SIZE + 4
@@ -46,37 +48,50 @@ class VehiclePlant(LeafSystem):
         self._vehicle = vehicle
         self._params = np.asarray(params, dtype=float).copy()
         self._bundle = vehicle.bundle
-        # scratch of the kernels (one call per evaluation, nothing allocated per call but the outputs)
+        # scratch of the kernels (one call per evaluation, nothing allocated per call)
         self._point = new_aero_point()
-        self._loads_scratch = np.empty(M.L_SIZE)
-        self._xdot = np.empty(M.X_SIZE)
         self._fc = np.empty(FC_SIZE)
         self.DeclareContinuousState(M.X_SIZE)
         self._actuator_port = self.DeclareVectorInputPort("actuators", M.U_SIZE)
         self._environment_port = self.DeclareVectorInputPort("environment", M.E_SIZE)
+        # One kernel call per change of state or inputs gives both the loads and the derivative: a
+        # cache entry holds the pair, the derivative, the loads port (and through it the delta-V budget
+        # and the flight condition) read it.
+        self._dynamics = self.DeclareCacheEntry(
+            "dynamics [loads, state derivative]",
+            ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(M.L_SIZE), np.zeros(M.X_SIZE))),
+                          calc=self._calc_dynamics),
+            {self.xc_ticket(), self.all_input_ports_ticket()})
+        x, u, e = np.zeros(M.X_SIZE), np.zeros(M.U_SIZE), np.zeros(M.E_SIZE)
+        self._plant_derivatives = entry_point(M.plant_derivatives, x, u, e, self._params, self._bundle, self._point,
+                                              np.zeros(M.L_SIZE), np.zeros(M.X_SIZE))
         # the state port is Drake's own (no Python call per evaluation)
         self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
-        self._loads_port = self.DeclareVectorOutputPort("loads", M.L_SIZE, self._calc_loads)
-        self.DeclareVectorOutputPort("flight_condition", FC_SIZE, self._calc_flight_condition)
+        self._loads_port = self.DeclareVectorOutputPort("loads", M.L_SIZE, self._calc_loads,
+                                                        prerequisites_of_calc={self._dynamics.ticket()})
+        self.DeclareVectorOutputPort("flight_condition", FC_SIZE, self._calc_flight_condition,
+                                     prerequisites_of_calc={self.time_ticket(), self.xc_ticket(),
+                                                            self.all_input_ports_ticket(), self._dynamics.ticket()})
 
     @property
     def params(self):
         return self._params
 
+    def _calc_dynamics(self, context, value):
+        loads, xdot = value.get_mutable_value()
+        self._plant_derivatives(context.get_continuous_state_vector().CopyToVector(),
+                                self._actuator_port.Eval(context), self._environment_port.Eval(context),
+                                self._params, self._bundle, self._point, loads, xdot)
+
     def DoCalcTimeDerivatives(self, context, derivatives):
-        M.plant_derivatives(context.get_continuous_state_vector().CopyToVector(), self._actuator_port.Eval(context),
-                            self._environment_port.Eval(context), self._params, self._bundle, self._point,
-                            self._loads_scratch, self._xdot)
-        derivatives.get_mutable_vector().SetFromVector(self._xdot)
+        derivatives.get_mutable_vector().SetFromVector(self._dynamics.Eval(context)[1])
 
     def _calc_loads(self, context, output: BasicVector):
-        M.vehicle_loads(context.get_continuous_state_vector().CopyToVector(), self._actuator_port.Eval(context),
-                        self._environment_port.Eval(context), self._params, self._bundle, self._point,
-                        self._loads_scratch)
-        output.SetFromVector(self._loads_scratch)
+        output.SetFromVector(self._dynamics.Eval(context)[0])
 
     def _calc_flight_condition(self, context, output: BasicVector):
-        # the loads come from the (cached) loads port: one evaluation serves both outputs
+        # the loads come from the (cached) dynamics: one evaluation serves all outputs (logging only)
         flight_condition(context.get_time(), context.get_continuous_state_vector().CopyToVector(),
-                         self._environment_port.Eval(context), self._loads_port.Eval(context), self._params, self._fc)
+                               self._environment_port.Eval(context), self._dynamics.Eval(context)[0], self._params,
+                               self._fc)
         output.SetFromVector(self._fc)
