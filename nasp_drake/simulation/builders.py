@@ -23,6 +23,9 @@ class PlantDiagram:
         self.plant = plant
         self.environment = environment
         self.hold = hold
+        self._environment_out = environment.GetOutputPort("environment")
+        self._loads_out = plant.GetOutputPort("loads")
+        self._subcontexts = (None, None, None)  # (root, environment's, plant's) of the last probed context
 
     def create_context(self, initial_state: np.ndarray, initial_actuators: np.ndarray | None = None):
         context = self.diagram.CreateDefaultContext()
@@ -47,10 +50,13 @@ class PlantDiagram:
 
     def probe(self, context):
         """(altitude, alpha) for the termination kernel, from the same kernels as the fast path."""
-        plant_context = self.plant.GetMyContextFromRoot(context)
-        env = self.environment.GetOutputPort("environment").Eval(self.environment.GetMyContextFromRoot(context))
-        loads = self.plant.GetOutputPort("loads").Eval(plant_context)
-        return env[M.E_ALTITUDE], loads[M.L_ALPHA]
+        root, environment_context, plant_context = self._subcontexts
+        if root is not context:  # called after every step with the simulator's context: look its parts up once
+            environment_context = self.environment.GetMyContextFromRoot(context)
+            plant_context = self.plant.GetMyContextFromRoot(context)
+            self._subcontexts = (context, environment_context, plant_context)
+        return (self._environment_out.Eval(environment_context)[M.E_ALTITUDE],
+                self._loads_out.Eval(plant_context)[M.L_ALPHA])
 
     def log_row(self, context) -> dict:
         plant_context = self.plant.GetMyContextFromRoot(context)

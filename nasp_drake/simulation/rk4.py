@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .termination import REASONS, RUNNING, termination_code
+from .termination import REASONS, RUNNING, T_SIZE, termination_code
 
 
 @dataclass
@@ -51,17 +51,21 @@ class FixedStepRK4Simulator:
         self.context = context
         self.dt = float(dt)
         self.steps_per_update = int(round(ratio))
-        self.limits = limits
+        self.limits = None if limits is None else np.ascontiguousarray(limits, dtype=float)
         self.probe = probe
         self.logger = logger
         self.log_every = int(log_every)
         self.monitor = monitor
         self._derivatives = diagram.AllocateTimeDerivatives()
         self._has_discrete = context.num_discrete_state_groups() > 0
+        # the compiled termination check, called without numba's per-call type dispatch
+        from ..systems.compiled import entry_point
+        n = context.get_continuous_state_vector().size()
+        self._termination_code = entry_point(termination_code, 0.0, np.zeros(n), 0.0, 0.0, np.zeros(T_SIZE))
 
     def _f(self, t, x):
-        self.context.SetTime(t)
-        self.context.SetContinuousState(x)
+        # one call sets both (one invalidation pass over the Diagram's caches)
+        self.context.SetTimeAndContinuousState(t, x)
         self.diagram.CalcTimeDerivatives(self.context, self._derivatives)
         return self._derivatives.CopyToVector()
 
@@ -82,8 +86,7 @@ class FixedStepRK4Simulator:
         k3 = self._f(t + 0.5 * dt, x + 0.5 * dt * k2)
         k4 = self._f(t + dt, x + dt * k3)
         x_new = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        ctx.SetTime(t + dt if t_start is None else t_start + (step_index + 1) * dt)
-        ctx.SetContinuousState(x_new)
+        ctx.SetTimeAndContinuousState(t + dt if t_start is None else t_start + (step_index + 1) * dt, x_new)
         return x_new
 
     def run(self, duration_s, progress=None) -> SimulationResult:
@@ -102,7 +105,8 @@ class FixedStepRK4Simulator:
             steps += 1
             if self.limits is not None:
                 altitude, alpha = self.probe(self.context) if self.probe is not None else (0.0, 0.0)
-                code = termination_code(self.context.get_time() - t_start, x, altitude, alpha, self.limits)
+                code = self._termination_code(self.context.get_time() - t_start, x, float(altitude), float(alpha),
+                                              self.limits)
             elif not np.all(np.isfinite(x)):
                 code = 7
             if self.monitor is not None:

@@ -38,7 +38,7 @@ class PhaseManager(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._phase_state = self.DeclareDiscreteState(1)
         self._phase_for = entry_point(chain.phase_for, 0, 0.0, self._gnc, 0.0)
-        self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
+        self._phase_port = self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
                                      prerequisites_of_calc={self.xd_ticket(), self.all_input_ports_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
@@ -54,7 +54,8 @@ class PhaseManager(LeafSystem):
         output.SetAtIndex(0, float(self._phase(context)))
 
     def _update(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._phase_state).SetAtIndex(0, float(self._phase(context)))
+        # the phase output at the update instant (cached: the G&C chain has just read it)
+        discrete_state.get_mutable_vector(self._phase_state).SetAtIndex(0, self._phase_port.Eval(context)[0])
 
 
 class _GncStage(LeafSystem):
