@@ -41,6 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from .environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from .frames import (
@@ -121,9 +122,108 @@ def aerodynamic_angles_from_C_TG_B(c):
     return alpha, beta, bank
 
 
+# Allocation-free forms of the frames.py matrices for the kernel below, on row-major 9-tuples held in
+# registers. Each performs the arithmetic of its frames.py counterpart term by term (zeros and ones
+# included), so the flight state is bit-identical to the one built from the array functions.
+
+@register_jitable
+def _t_C_z(angle):
+    """frames.C_z as a 9-tuple."""
+    c = math.cos(angle)
+    s = math.sin(angle)
+    return (c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+
+
+@register_jitable
+def _t_C_y(angle):
+    """frames.C_y as a 9-tuple."""
+    c = math.cos(angle)
+    s = math.sin(angle)
+    return (c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
+
+
+@register_jitable
+def _t_mul(a, b):
+    """frames.mat3_mul on 9-tuples."""
+    return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+            a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
+            a[3] * b[0] + a[4] * b[3] + a[5] * b[6], a[3] * b[1] + a[4] * b[4] + a[5] * b[7],
+            a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+            a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+            a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
+
+
+@register_jitable
+def _t_vec(a, v0, v1, v2):
+    """frames.mat3_vec on a 9-tuple and three floats."""
+    return (a[0] * v0 + a[1] * v1 + a[2] * v2, a[3] * v0 + a[4] * v1 + a[5] * v2, a[6] * v0 + a[7] * v1 + a[8] * v2)
+
+
+@register_jitable
+def _t_matrix_from_quaternion(q):
+    """frames.matrix_from_quaternion as a 9-tuple."""
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w = q[0] / n
+    x = q[1] / n
+    y = q[2] / n
+    z = q[3] / n
+    return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
 @njit(cache=True)
 def flight_state_kernel(r_I, v_I, q, rotation_angle, omega, out):
-    """Fill out[0:FS_SIZE] (``FS_*`` layout) from r_I [m], v_I [m/s], q = [w,x,y,z] of C_I_B and theta [rad]."""
+    """Fill out[0:FS_SIZE] (``FS_*`` layout) from r_I [m], v_I [m/s], q = [w,x,y,z] of C_I_B and theta [rad].
+
+    The chain of frames C_TG_B = C_TG_V C_V_R C_R_I C_I_B (eqs 3.18-3.22) on register tuples: no
+    array is allocated (the G&C chain calls this at every update instant).
+    """
+    c_r_i = _t_C_z(rotation_angle)  # C_R_I, transpose of eq 3.22
+    r_R0, r_R1, r_R2 = _t_vec(c_r_i, r_I[0], r_I[1], r_I[2])
+    # spherical_position
+    horizontal = math.sqrt(r_R0 * r_R0 + r_R1 * r_R1)
+    radius = math.sqrt(horizontal * horizontal + r_R2 * r_R2)
+    longitude = wrap_two_pi(math.atan2(r_R1, r_R0))
+    latitude = math.atan2(r_R2, horizontal)
+    c_v_r = _t_mul(_t_C_y(-0.5 * math.pi - latitude), _t_C_z(longitude))  # C_V_R, transpose of eq 3.21
+    # ground_velocity_R: C_R_I (v_I - omega x r_I)
+    g0, g1, g2 = _t_vec(_t_C_z(rotation_angle), v_I[0] + omega * r_I[1], v_I[1] - omega * r_I[0], v_I[2])
+    v_V0, v_V1, v_V2 = _t_vec(c_v_r, g0, g1, g2)
+    # speed_flight_path_heading
+    horizontal_v = math.sqrt(v_V0 * v_V0 + v_V1 * v_V1)
+    ground_speed = math.sqrt(horizontal_v * horizontal_v + v_V2 * v_V2)
+    gamma = math.atan2(-v_V2, horizontal_v)
+    chi = math.atan2(v_V1, v_V0)
+
+    c_tg_v = _t_mul(_t_C_y(gamma), _t_C_z(chi))  # C_TG_V, transpose of eq 3.20
+    c_tg_i = _t_mul(c_tg_v, _t_mul(c_v_r, c_r_i))
+    c = _t_mul(c_tg_i, _t_matrix_from_quaternion(q))
+    # aerodynamic_angles_from_C_TG_B
+    s_beta = min(1.0, max(-1.0, c[1]))
+    alpha = math.atan2(c[2], c[0])
+    beta = math.asin(s_beta)
+    bank = math.atan2(c[7], c[4])
+
+    out[FS_ALTITUDE] = radius - R_EARTH_MEAN
+    out[FS_RADIUS] = radius
+    out[FS_LATITUDE] = latitude
+    out[FS_LONGITUDE] = longitude
+    out[FS_GROUND_SPEED] = ground_speed
+    out[FS_INERTIAL_SPEED] = math.sqrt(v_I[0] * v_I[0] + v_I[1] * v_I[1] + v_I[2] * v_I[2])
+    out[FS_FLIGHT_PATH_ANGLE] = gamma
+    out[FS_HEADING] = chi
+    out[FS_ANGLE_OF_ATTACK] = alpha
+    out[FS_SIDESLIP] = beta
+    out[FS_BANK] = bank
+    out[FS_VELOCITY_NORTH] = v_V0
+    out[FS_VELOCITY_EAST] = v_V1
+    out[FS_VELOCITY_DOWN] = v_V2
+
+
+@njit(cache=True)
+def flight_state_kernel_arrays(r_I, v_I, q, rotation_angle, omega, out):
+    """:func:`flight_state_kernel` composed of the frames.py array functions (the reference it must match)."""
     c_r_i = C_R_I(rotation_angle)
     r_R = mat3_vec(c_r_i, r_I)
     radius, longitude, latitude = spherical_position(r_R)

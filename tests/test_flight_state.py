@@ -68,6 +68,24 @@ def test_kernel_and_wrapper_agree():
     assert out[S.FS_VELOCITY_DOWN] == pytest.approx(-900.0 * math.sin(0.1), rel=1e-12)
 
 
+def test_allocation_free_kernel_is_bit_identical_to_the_array_composition():
+    """flight_state_kernel (register tuples) against the frames.py array functions it replaces, bit for bit."""
+    n = 400
+    got, ref = np.empty(S.FS_SIZE), np.empty(S.FS_SIZE)
+    for k in range(n):
+        r = RNG.normal(size=3)
+        r *= (R_EARTH_MEAN + RNG.uniform(-1e3, 3e5)) / np.linalg.norm(r)
+        v = RNG.normal(size=3) * RNG.uniform(1.0, 8000.0)
+        q = RNG.normal(size=4) * (1.0 + 1e-3 * RNG.normal())  # not exactly unit: both normalise
+        theta = RNG.uniform(-10.0, 10.0)
+        if k == 0:  # on the equator, at rest in the rotating frame, level: zeros and signed zeros
+            r, v, q = np.array([R_EARTH_MEAN, 0.0, 0.0]), np.array([0.0, OMEGA_EARTH * R_EARTH_MEAN, 0.0]), np.array([1.0, 0, 0, 0])
+            theta = 0.0
+        S.flight_state_kernel(r, v, q, theta, OMEGA_EARTH, got)
+        S.flight_state_kernel_arrays(r, v, q, theta, OMEGA_EARTH, ref)
+        assert np.array_equal(got, ref, equal_nan=True), (k, got - ref)
+
+
 def test_ground_velocity_removes_earth_rotation():
     # at rest on the equator: inertial velocity is omega R east, ground speed 0
     r_I = np.array([R_EARTH_MEAN, 0.0, 0.0])
