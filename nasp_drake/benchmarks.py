@@ -12,7 +12,8 @@ Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km
   only the fused table lookups a step needs (5 model evaluations: 5 x 5 interval searches, 28
   aerodynamic and 2 engine lookups each, plus the G&C chain's re-evaluations and 15 derivative
   lookups) and no physics; ``fast_over_floor`` is the ratio;
-- ``steps``, ``cores``, ``load_average`` (1-minute, before and after), and per-step microseconds.
+- ``steps``, ``cores``, ``load_average`` (1-minute, before and after), and per-step microseconds;
+  for the batch also its CPU times, ``batch_cpu_overhead`` and ``batch_cores_used`` (see below).
 
 Wall-clock numbers on a shared machine depend on its load: the load average is reported with them.
 """
@@ -169,21 +170,30 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     evaluate_batch(decisions[:2], scenario, vehicle)
     threads = numba.get_num_threads()
     say(f"batch of {batch} jittered ascents on {threads} threads ...")
-    t = time.perf_counter()
+    load_batch = os.getloadavg()[0]
+    t, c = time.perf_counter(), time.process_time()
     results = evaluate_batch(decisions, scenario, vehicle)
-    t_all = time.perf_counter() - t
-    say(f"  {t_all:.2f} s; the same batch on 1 thread ...")
+    t_all, c_all = time.perf_counter() - t, time.process_time() - c
+    say(f"  {t_all:.2f} s (CPU {c_all:.2f} s); the same batch on 1 thread ...")
     numba.set_num_threads(1)
     try:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         evaluate_batch(decisions, scenario, vehicle)
-        t_one = time.perf_counter() - t
+        t_one, c_one = time.perf_counter() - t, time.process_time() - c
     finally:
         numba.set_num_threads(threads)
     out["batch_size"] = batch
     out["batch_ascents_per_s"] = batch / t_all
     out["batch_one_thread_ascents_per_s"] = batch / t_one
     out["batch_speedup_all_cores_vs_one"] = t_one / t_all
+    # On a shared machine the wall-clock ratio is capped by the cores the other jobs leave free. The
+    # CPU times tell the batch's own parallel overhead apart: ``batch_cpu_overhead`` (CPU of the
+    # threaded batch / CPU on one thread) near 1 means no extra work; ``batch_cores_used`` (CPU / wall
+    # of the threaded batch) is how many cores it actually got.
+    out["batch_cpu_s"] = [c_all, c_one]
+    out["batch_cpu_overhead"] = c_all / c_one
+    out["batch_cores_used"] = c_all / t_all
+    out["batch_load_average_before"] = load_batch
     out["batch_mean_steps"] = float(np.mean([r.time_s / scenario.dt_s for r in results]))
     say(f"  {t_one:.2f} s on 1 thread: all cores / one = {out['batch_speedup_all_cores_vs_one']:.2f}")
     out["campaign_450k_hours_projected"] = 450_000 / out["batch_ascents_per_s"] / 3600.0
@@ -202,7 +212,8 @@ def _table(result: dict) -> str:
          f"{result['drake_s_per_ascent']:.2f}  ({result['drake_us_per_step']:.0f} us/step)"),
         (f"batch of {result['batch_size']}, ascents per s", f"{result['batch_ascents_per_s']:.2f} all cores, "
          f"{result['batch_one_thread_ascents_per_s']:.2f} one thread "
-         f"(x{result['batch_speedup_all_cores_vs_one']:.2f})"),
+         f"(x{result['batch_speedup_all_cores_vs_one']:.2f}; {result['batch_cores_used']:.2f} cores used, "
+         f"CPU overhead x{result['batch_cpu_overhead']:.2f})"),
         ("450,000-ascent campaign, projected", f"{result['campaign_450k_hours_projected']:.1f} h"),
         ("cores / load average (1 min, before, after)", f"{result['cores']} / {result['load_average'][0]:.2f}, "
                                                          f"{result['load_average'][1]:.2f}"),
