@@ -1,0 +1,114 @@
+"""Per-step breakdown of the Drake path on the example ascent (printed numbers, not a test).
+
+    python -m nasp_drake.drake_profile [--duration 300] [--json]
+
+Runs the closed-loop ascent Diagram with our RK4 simulator for ``--duration`` seconds of flight and
+reports, per RK4 step: the wall time of the discrete update (the G&C chain of thesis Fig 7.5 read by
+the actuator hold, and the phase latch), of the four derivative evaluations, of the post-step probe
+(termination inputs), and of the rest (RK4 arithmetic, termination check, loop); then, from a
+cProfile pass, the port and cache evaluations, the Python callbacks of the LeafSystems and the
+compiled-kernel calls per step. The parts are what the Diagram costs beyond its kernels: see
+issue 11 for the fast path, which runs the same kernels in one compiled loop.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import os
+import pstats
+import sys
+import time
+
+import numpy as np
+
+#: the LeafSystem modules whose Python functions count as callbacks
+_SYSTEM_FILES = ("plant.py", "environment.py", "gnc.py", "budget.py")
+#: names of the compiled kernels the LeafSystems and the simulator call
+_KERNELS = ("plant_derivatives", "vehicle_loads", "environment_kernel", "budget_rates", "stage_throttle", "stage_trim",
+            "stage_attitude_guidance", "stage_rates", "stage_deflections", "phase_for", "termination_code")
+
+
+def profile(duration_s=300.0, table_dir=None) -> dict:
+    from .benchmarks import _example_decision
+    from .simulation.builders import build_ascent_diagram
+    from .simulation.evaluate import AscentScenario
+    from .simulation.rk4 import FixedStepRK4Simulator
+    from .vehicle import model as M
+    from .vehicle.data import load_vehicle
+    from .vehicle.tables import DEFAULT_TABLE_DIR
+
+    if not (duration_s > 0.0 and np.isfinite(duration_s)):
+        raise ValueError(f"duration_s must be a positive number of seconds, got {duration_s!r}")
+    vehicle = load_vehicle(table_dir or DEFAULT_TABLE_DIR)
+    decision, scenario = _example_decision(), AscentScenario()
+    x0 = scenario.initial_vector(decision)
+    params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
+    d = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings))
+
+    def simulator():
+        return FixedStepRK4Simulator(d.diagram, d.create_context(x0, np.zeros(M.U_SIZE)), dt=scenario.dt_s,
+                                     limits=scenario.limits(), probe=d.probe)
+
+    simulator().run(1.0)  # kernels loaded or compiled
+    parts = {"update": 0.0, "derivatives": 0.0, "probe": 0.0}
+    sim = simulator()
+
+    def timed(name, f):
+        def call(*args):
+            t = time.perf_counter()
+            result = f(*args)
+            parts[name] += time.perf_counter() - t
+            return result
+        return call
+
+    sim.apply_discrete_updates = timed("update", sim.apply_discrete_updates)
+    sim._f = timed("derivatives", sim._f)
+    sim.probe = timed("probe", sim.probe)
+    t, c = time.perf_counter(), time.process_time()
+    run = sim.run(duration_s)
+    wall, cpu = time.perf_counter() - t, time.process_time() - c
+    n = max(run.steps, 1)
+    out = {"steps": run.steps, "us_per_step": wall / n * 1e6, "cpu_us_per_step": cpu / n * 1e6,
+           "update_us": parts["update"] / n * 1e6, "four_derivatives_us": parts["derivatives"] / n * 1e6,
+           "probe_us": parts["probe"] / n * 1e6,
+           "rk4_arithmetic_termination_loop_us": (wall - sum(parts.values())) / n * 1e6}
+
+    sim = simulator()
+    profiler = cProfile.Profile()
+    profiler.enable()
+    counted = sim.run(min(duration_s, 100.0))
+    profiler.disable()
+    per_step = {}
+    for (filename, _, name), stats in pstats.Stats(profiler).stats.items():
+        key = name if filename == "~" else f"{os.path.basename(filename)}:{name}"
+        per_step[key] = per_step.get(key, 0.0) + stats[1] / max(counted.steps, 1)
+    out["evaluations_per_step"] = sum(v for k, v in per_step.items() if k.endswith("framework.Eval>"))
+    out["python_callbacks_per_step"] = sum(v for k, v in per_step.items() if k.split(":")[0] in _SYSTEM_FILES)
+    out["kernel_calls_per_step"] = sum(v for k, v in per_step.items()
+                                       if any(k.endswith(f".{name}>") or k.endswith(f":{name}") for name in _KERNELS))
+    out["load_average"] = os.getloadavg()[0]
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m nasp_drake.drake_profile", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=300.0, help="seconds of flight (default 300)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
+    args = parser.parse_args(argv)
+    if not (args.duration > 0.0):
+        parser.exit(2, f"error: --duration must be a positive number of seconds, got {args.duration}\n")
+    result = profile(args.duration, args.tables)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        width = max(len(k) for k in result)
+        print("\n".join(f"{k:<{width}}  {v:.2f}" if isinstance(v, float) else f"{k:<{width}}  {v}"
+                        for k, v in result.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
