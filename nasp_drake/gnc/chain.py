@@ -371,13 +371,36 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
                                             speed, fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
         inclination_cmd = R.commanded_inclination(altitude, gnc[C.G_TARGET_INCLINATION], gnc[C.G_H_PULL_UP],
                                                   gnc[C.G_DELTA_I0], gnc[C.G_STEEPNESS], gnc[C.G_X_HALF])
-        near_vertex = abs(math.cos(inclination_cmd) / math.cos(lat)) > NEAR_VERTEX_SIN_HEADING
+        robust = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST
+        if robust:  # issue 12, robust law 10: hand over only where the heading law is ill-conditioned in latitude
+            near_vertex = RB.near_latitude_vertex(inclination_cmd, lat, gnc[C.G_VERTEX_GUARD])
+        else:
+            near_vertex = abs(math.cos(inclination_cmd) / math.cos(lat)) > NEAR_VERTEX_SIN_HEADING
         if gnc[C.G_HEADING_GUIDANCE] > 0.5 and not near_vertex:
-            heading_ref = heading_reference(altitude, lat, gnc, params[M.P_OMEGA_EARTH] * params[M.P_R_EARTH])
+            if robust:  # issue 12, robust law 11: the reference on the branch (north/southbound) being flown
+                heading_ref = RB.ground_heading_on_branch(inclination_cmd, lat, math.cos(chi) < 0.0,
+                                                          gnc[C.G_TARGET_SPEED],
+                                                          params[M.P_OMEGA_EARTH] * params[M.P_R_EARTH])
+            else:
+                heading_ref = heading_reference(altitude, lat, gnc, params[M.P_OMEGA_EARTH] * params[M.P_R_EARTH])
             nu_chi = gnc[C.G_K_CHI] * wrap_angle(heading_ref - chi)
             cmd_out[C.C_HEADING_REF] = heading_ref
-            cmd_out[C.C_BANK_CMD] = bank_ndi(lift, side, fs[FS_BANK], mass, speed, gamma, chi, fs[FS_RADIUS], lat,
-                                             gravity, nu_gamma, nu_chi, gnc[C.G_NU_GAMMA_WEIGHT])
+            side_bank = side
+            if robust:  # issue 12, robust law 8: the surfaces' side force stays out of the bank NDI
+                side_bank = RB.hedged_side_force(side, qdyn * params[M.P_S_REF] * (
+                    V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CY, u_in[M.U_ELEVON_LEFT])
+                    + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CY, u_in[M.U_ELEVON_RIGHT])
+                    + V.surface_value_at(veh, point, V.S_RUDDER, V.SC_CY, u_in[M.U_RUDDER])))
+            bank_cmd = bank_ndi(lift, side_bank, fs[FS_BANK], mass, speed, gamma, chi, fs[FS_RADIUS], lat, gravity,
+                                nu_gamma, nu_chi, gnc[C.G_NU_GAMMA_WEIGHT])
+            if robust:  # issue 12, robust law 12: bank no further than the lift (alpha and trim) can carry
+                alpha_allowed = gnc[C.G_ALPHA_MAX] - gnc[C.G_ALPHA_ERROR_ASCENT]
+                if alpha_change_blocked(1.0, loads, u_in, params, gnc, veh, point):
+                    alpha_allowed = alpha
+                bank_max = RB.lift_bank_limit(fs[FS_BANK], lift, qdyn * params[M.P_S_REF] * cl_alpha, alpha,
+                                              alpha_allowed, gnc[C.G_BANK_LIMIT])
+                bank_cmd = RB.limited_bank_command(fs[FS_BANK], bank_cmd, bank_max, gnc[C.G_BANK_ERROR_MAX])
+            cmd_out[C.C_BANK_CMD] = bank_cmd
         else:
             cmd_out[C.C_HEADING_REF] = chi
             cmd_out[C.C_BANK_CMD] = 0.0
@@ -392,9 +415,11 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
         cmd_out[C.C_HEADING_REF] = chi
         cmd_out[C.C_ALPHA_CMD] = 0.0
         cmd_out[C.C_BANK_CMD] = 0.0
-    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase != C.PHASE_COAST:  # issue 12, robust laws 3 and 4
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and phase != C.PHASE_COAST:  # issue 12, robust laws 3, 4 and 9
         cmd_out[C.C_ALPHA_CMD] = robust_alpha_command(phase, cmd_out[C.C_ALPHA_CMD], loads, u_in, params, gnc, veh,
                                                       ev.point)
+        cmd_out[C.C_BANK_CMD] = RB.limited_bank_command(fs[FS_BANK], cmd_out[C.C_BANK_CMD], gnc[C.G_BANK_LIMIT],
+                                                        gnc[C.G_BANK_ERROR_MAX])
 
 
 @njit(cache=True)
@@ -402,11 +427,17 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point)
     """Robust laws 3 (alpha reference limiter) and 4 (thrust-vector saturation hedge) of gnc.robust.
 
     ``point`` is located at the instant's (Mach, alpha)."""
-    mach, alpha = loads[M.L_MACH], loads[M.L_ALPHA]
+    alpha = loads[M.L_ALPHA]
     max_error = gnc[C.G_ALPHA_ERROR_ASCENT] if phase == C.PHASE_ASCENT else gnc[C.G_ALPHA_ERROR_PULL_UP]
     cmd = RB.limited_alpha_command(alpha, alpha_cmd, max_error)
+    return _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point)
+
+
+@njit(cache=True)
+def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
+    """Robust law 4 (robust.saturation_hedged_alpha) on the instant's loads; ``point`` at (Mach, alpha)."""
     eps = u_in[M.U_THRUST_ELEVATION]
-    if mach > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
+    if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
         da = 0.25 * C.DEG
         slope = RB.natural_pitch_moment_slope(
             V.basic_value_at_alpha(veh, point, V.B_CM, alpha + da),
@@ -417,6 +448,13 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point)
                                          1.0 if slope >= 0.0 else -1.0, elevon,
                                          gnc[C.G_ELEVON_TRIM_SHARE] * gnc[C.G_ELEVON_LIMIT])
     return cmd
+
+
+@njit(cache=True)
+def alpha_change_blocked(direction, loads, u_in, params, gnc, veh, point):
+    """True when robust law 4 holds an alpha change of sign ``direction`` (pitch trim authority spent)."""
+    alpha = loads[M.L_ALPHA]
+    return _saturation_hedge(alpha, alpha + direction * C.DEG, loads, u_in, params, gnc, veh, point) == alpha
 
 
 @njit(cache=True)

@@ -120,3 +120,67 @@ def neutral_surface(deflection, max_step):
 def pull_up_allowed(inertial_speed, speed_min):
     """True when the inertial speed [m/s] has reached the minimum pull-up speed (robust law 7)."""
     return inertial_speed >= speed_min
+
+
+@njit(cache=True)
+def hedged_side_force(side, surface_side_force):
+    """The side-like force less that of the control surfaces' current deflections [N] (robust law 8)."""
+    return side - surface_side_force
+
+
+@njit(cache=True)
+def limited_bank_command(bank, bank_target, bank_limit, max_error):
+    """Bank command within +-bank_limit and at most ``max_error`` from the current bank (robust law 9)."""
+    target = min(max(bank_target, -bank_limit), bank_limit)
+    return bank + min(max(target - bank, -max_error), max_error)
+
+
+@njit(cache=True)
+def near_latitude_vertex(inclination, latitude, max_sensitivity):
+    """True where the reference heading for ``inclination`` is ill-conditioned in latitude (robust law 10).
+
+    chi_I = asin(cos i / cos lat) (eq 5.29) has d chi_I / d lat = tan(lat) tan(chi_I); beyond
+    ``max_sensitivity`` (or past the vertex, |cos i / cos lat| >= 1) the heading law hands over.
+    """
+    ratio = abs(math.cos(inclination) / math.cos(latitude))
+    if ratio >= 1.0:
+        return True
+    return abs(math.tan(latitude)) * ratio / math.sqrt(1.0 - ratio * ratio) > max_sensitivity
+
+
+@njit(cache=True)
+def ground_heading_on_branch(inclination, latitude, southbound, inertial_speed, equatorial_surface_speed):
+    """Reference ground heading for ``inclination`` on the branch the vehicle flies (robust law 11).
+
+    Eqs 5.24-5.25 as gnc.reference.ground_heading_for_inclination_cos_i (northbound:
+    chi_I = asin(cos i / cos lat)); ``southbound`` (north velocity < 0, past the vertex) takes
+    chi_I = pi - asin(cos i / cos lat). The two branches meet at the vertex (chi_I = 90 deg), so the
+    reference stays continuous through it instead of stepping back to the northbound heading.
+    """
+    ratio = math.sin(0.5 * math.pi - inclination) / math.cos(latitude)
+    ratio = min(1.0, max(-1.0, ratio))
+    chi_inertial = math.asin(ratio)
+    if southbound:
+        chi_inertial = math.pi - chi_inertial
+    east = inertial_speed * math.sin(chi_inertial) - equatorial_surface_speed * math.cos(latitude)
+    north = inertial_speed * math.cos(chi_inertial)
+    return math.atan2(east, north)
+
+
+@njit(cache=True)
+def lift_bank_limit(bank, lift, lift_slope, alpha, alpha_allowed, bank_limit):
+    """Largest bank [rad] at which the current vertical lift can still be held (robust law 12).
+
+    Banking to sigma with the vertical lift L cos(bank) kept needs the lift L cos(bank) / cos(sigma);
+    the most lift the vehicle can make is L + dL/dalpha max(alpha_allowed - alpha, 0) (``lift_slope``
+    = q S CL_alpha [N/rad]), so cos(sigma_max) = L cos(bank) / (L + dL/dalpha (alpha_allowed - alpha)).
+    With alpha_allowed = alpha (no more alpha: pitch authority spent) sigma_max = |bank|: the bank may
+    shrink, not grow. No limit beyond ``bank_limit`` when the vertical lift is not positive.
+    """
+    vertical = lift * math.cos(bank)
+    if vertical <= 0.0:
+        return bank_limit
+    available = lift + lift_slope * max(alpha_allowed - alpha, 0.0)
+    if available <= vertical:
+        return min(abs(bank), bank_limit)
+    return min(math.acos(vertical / available), bank_limit)

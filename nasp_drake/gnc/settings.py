@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import mission
 from .layout import (
-    CONTROL_LAWS, DEG, LAW_ROBUST, LAW_THESIS, N_ALPHA_NODES, N_GAMMA_NODES, G_ALPHA, G_ALPHA_D,
+    CONTROL_LAWS, DEG, G_BANK_ERROR_MAX, G_BANK_LIMIT, G_VERTEX_GUARD, LAW_ROBUST, LAW_THESIS, N_ALPHA_NODES, N_GAMMA_NODES, G_ALPHA, G_ALPHA_D,
     G_ALPHA_ERROR_ASCENT, G_ALPHA_ERROR_PULL_UP, G_ALPHA_H, G_ALPHA_MAX, G_ALPHA_MIN, G_CANARD_LIMIT,
     G_CANARD_MACH, G_CONTROL_LAW, G_DELTA_I0, G_ELEVON_LIMIT, G_ELEVON_TRIM_MAX, G_ELEVON_TRIM_SHARE,
     G_GAIN_FLOOR, G_GAMMA, G_GAMMA_D, G_GAMMA_H, G_HEADING_GUIDANCE, G_HEAT_LIMIT, G_H_CUTOFF, G_H_PULL_UP,
@@ -60,6 +60,9 @@ class GncSettings:
     elevon_trim_share: float = 0.6  # [-] and mean elevon beyond this share of its limit: authority spent (law 4)
     elevon_trim_max: float = 5.0 * DEG  # [rad] largest elevon trim deflection of the allocation (law 6); 0: off
     pull_up_speed_min: float = 7650.0  # [m/s] inertial speed before the pull-up may begin (law 7, thesis ch. 9)
+    bank_limit: float = 45.0 * DEG  # [rad] largest commanded bank angle (robust law 9)
+    bank_error_max: float = 5.0 * DEG  # [rad] largest bank_cmd - bank (robust law 9)
+    vertex_heading_sensitivity: float = 5.5  # [rad/rad] d(chi_ref)/d(latitude) beyond which the heading law hands over (law 10)
 
     def __post_init__(self):
         if self.control_law not in CONTROL_LAWS:
@@ -99,6 +102,8 @@ def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cuto
     g[G_ELEVON_TRIM_SHARE] = s.elevon_trim_share
     g[G_PULL_UP_SPEED_MIN] = s.pull_up_speed_min
     g[G_ELEVON_TRIM_MAX] = s.elevon_trim_max
+    g[G_BANK_LIMIT], g[G_BANK_ERROR_MAX] = s.bank_limit, s.bank_error_max
+    g[G_VERTEX_GUARD] = s.vertex_heading_sensitivity
     gamma_nodes = np.asarray(gamma_nodes, dtype=float)
     alpha_nodes = np.asarray(alpha_nodes, dtype=float)
     if gamma_nodes.shape != (N_GAMMA_NODES,) or alpha_nodes.shape != (N_ALPHA_NODES,):
