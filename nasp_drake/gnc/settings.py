@@ -61,7 +61,7 @@ class GncSettings:
     elevon_trim_max: float = 5.0 * DEG  # [rad] largest elevon trim deflection of the allocation (law 6); 0: off
     pull_up_speed_min: float = 7650.0  # [m/s] inertial speed before the pull-up may begin (law 7, thesis ch. 9)
     bank_limit: float = 45.0 * DEG  # [rad] largest commanded bank angle (robust law 9)
-    bank_error_max: float = 5.0 * DEG  # [rad] largest bank_cmd - bank (robust law 9)
+    bank_error_max: float = 1.0 * DEG  # [rad] largest bank_cmd - bank (robust law 9)
     vertex_heading_sensitivity: float = 5.5  # [rad/rad] d(chi_ref)/d(latitude) beyond which the heading law hands over (law 10)
 
     def __post_init__(self):
