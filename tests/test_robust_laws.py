@@ -10,8 +10,12 @@ from nasp_drake.decision import nominal_decision
 from nasp_drake.gnc import layout as C
 from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.guidance import alpha_indi
-from nasp_drake.gnc.robust import (hedged_flight_path_rate, limited_alpha_command, natural_pitch_moment_slope,
-                                   q_scheduled_gain, saturation_hedged_alpha, neutral_surface)
+from nasp_drake.gnc.guidance import bank_ndi
+from nasp_drake.gnc.reference import ground_heading_for_inclination_cos_i
+from nasp_drake.gnc.robust import (ground_heading_on_branch, hedged_flight_path_rate, hedged_side_force,
+                                   lift_bank_limit, limited_alpha_command, limited_bank_command,
+                                   natural_pitch_moment_slope, near_latitude_vertex, q_scheduled_gain,
+                                   saturation_hedged_alpha, neutral_surface)
 
 DEG = math.pi / 180
 
@@ -130,3 +134,68 @@ def test_optimiser_takes_the_control_law_and_the_masses():
         parser, args = _parse(["--out", "x", *bad, *small])
         with pytest.raises(OptimizeError, match="mass|preset|duration"):
             validate_config(config_from_args(parser, args)[0])
+
+
+def test_side_force_hedge_keeps_the_rudder_side_force_out_of_the_bank_command():
+    # wings level, on heading (nu_chi = 0), gamma = 0 at the equator: horizontal = -side, vertical = m (g - V^2/r)
+    m, v, r, g = 1.0e5, 2000.0, 6.4e6, 9.8
+    vertical = m * (g - v * v / r)  # 9.175e5 N
+    assert hedged_side_force(3.0e4, 1.0e4) == 2.0e4
+    # 1e5 N of rudder side force: the thesis law banks by atan(1e5 / 9.175e5) = 6.22 deg
+    thesis = bank_ndi(1.0e6, 1.0e5, 0.0, m, v, 0.0, 0.0, r, 0.0, g, 0.0, 0.0, 0.01)
+    assert thesis == pytest.approx(-math.atan(1.0e5 / vertical))
+    assert math.degrees(abs(thesis)) == pytest.approx(6.22, abs=0.01)
+    # hedged: only the airframe's side force (here 2e4 N from sideslip) is left, whatever the rudder adds
+    for rudder_side in (0.0, 1.0e5, -1.0e5):
+        hedged = bank_ndi(1.0e6, hedged_side_force(2.0e4 + rudder_side, rudder_side), 0.0, m, v, 0.0, 0.0, r, 0.0, g,
+                          0.0, 0.0, 0.01)
+        assert hedged == pytest.approx(-math.atan(2.0e4 / vertical), abs=1e-15)
+
+
+def test_bank_command_limited_in_magnitude_and_step():
+    assert limited_bank_command(10 * DEG, 60 * DEG, 45 * DEG, 1 * DEG) == pytest.approx(11 * DEG)
+    assert limited_bank_command(50 * DEG, 60 * DEG, 45 * DEG, 1 * DEG) == pytest.approx(49 * DEG)  # back to the limit
+    assert limited_bank_command(0.0, -0.5 * DEG, 45 * DEG, 1 * DEG) == pytest.approx(-0.5 * DEG)  # small: unchanged
+    assert limited_bank_command(-3 * DEG, 20 * DEG, 0.0, 1 * DEG) == pytest.approx(-2 * DEG)  # limit 0: towards level
+
+
+def test_vertex_hand_over_only_where_the_heading_law_is_ill_conditioned_in_latitude():
+    # at the launch latitude (equator) chi_I = 90 deg - i exactly: well conditioned for any inclination, even a
+    # small one that the thesis guard (inertial heading within 10 deg of east) hands over
+    assert not near_latitude_vertex(5 * DEG, 0.0, 5.5)
+    assert math.cos(5 * DEG) / math.cos(0.0) > math.cos(10 * DEG)
+    # i = 45 deg at 44.5 deg latitude: ratio cos45/cos44.5 = 0.99139, tan(chi_I) = 7.570, tan(44.5) = 0.9827:
+    # d chi_I / d lat = 7.44 > 5.5
+    assert near_latitude_vertex(45 * DEG, 44.5 * DEG, 5.5)
+    assert not near_latitude_vertex(45 * DEG, 44.5 * DEG, 7.5)
+    # 40 deg: 0.8391 * 0.92307 / 0.38463 = 2.01
+    assert not near_latitude_vertex(45 * DEG, 40 * DEG, 5.5)
+    assert near_latitude_vertex(45 * DEG, 40 * DEG, 2.0)
+    # past the vertex (no solution): hand over
+    assert near_latitude_vertex(45 * DEG, 46 * DEG, 5.5)
+
+
+def test_heading_reference_on_the_flown_branch():
+    # no Earth rotation: chi = chi_I = asin(cos 45 / cos 30) = 54.74 deg northbound, 125.26 deg southbound
+    north = ground_heading_on_branch(45 * DEG, 30 * DEG, False, 7800.0, 0.0)
+    south = ground_heading_on_branch(45 * DEG, 30 * DEG, True, 7800.0, 0.0)
+    assert math.degrees(north) == pytest.approx(54.7356, abs=1e-3)
+    assert math.degrees(south) == pytest.approx(125.2644, abs=1e-3)
+    # the two branches meet at the vertex: no step when the vehicle passes it
+    assert ground_heading_on_branch(45 * DEG, 45 * DEG - 1e-9, True, 7800.0, 0.0) == pytest.approx(
+        ground_heading_on_branch(45 * DEG, 45 * DEG - 1e-9, False, 7800.0, 0.0), abs=1e-4)
+    # northbound it is the thesis reference (eqs 5.24-5.25), Earth rotation included
+    for lat in (0.0, 10 * DEG, 30 * DEG):
+        assert ground_heading_on_branch(45 * DEG, lat, False, 7800.0, 465.1) == \
+            ground_heading_for_inclination_cos_i(45 * DEG, lat, 7800.0, 465.1)
+
+
+def test_bank_limited_to_what_the_lift_margin_can_carry():
+    # 1e6 N of lift wings level, dL/dalpha = 1e7 N/rad, alpha 2 deg, usable alpha 10 deg:
+    # most lift 1e6 + 1e7 * 8 deg = 2.3963e6 N, cos(sigma_max) = 1e6 / 2.3963e6 = 0.41731: 65.33 deg
+    assert math.degrees(lift_bank_limit(0.0, 1.0e6, 1.0e7, 2 * DEG, 10 * DEG, 80 * DEG)) == pytest.approx(65.33, abs=0.01)
+    assert lift_bank_limit(0.0, 1.0e6, 1.0e7, 2 * DEG, 10 * DEG, 45 * DEG) == 45 * DEG
+    # no more alpha (pitch trim spent): the bank may not grow beyond its current 10 deg
+    assert lift_bank_limit(10 * DEG, 1.0e6, 1.0e7, 2 * DEG, 2 * DEG, 45 * DEG) == pytest.approx(10 * DEG)
+    # no positive vertical lift: only the fixed limit
+    assert lift_bank_limit(0.0, -1.0e5, 1.0e7, -1 * DEG, 10 * DEG, 45 * DEG) == 45 * DEG
