@@ -143,8 +143,22 @@ def main(argv=None):
         names, lo, hi = resolve_bounds("table-8.9", True)
         points = sobol_box(lo, hi, N_8_9, SOBOL_SEED_8_9)
         decisions = [Decision.from_vector(p, lateral=True) for p in points]
-        raan = target_raan_from_mock_run(scenario, DEFAULT_TABLE_DIR)  # the mock run is at t0 = 0
-        print(f"target RAAN from the mock run: {math.degrees(raan):.3f} deg")
+        from nasp_drake.optimize import OptimizeError
+
+        # the target RAAN only enters f2, not how an ascent ends: the optimiser's mock run (t0 = 0, centre of
+        # Table 8.13), else the example vector's (the centre does not reach orbit under the robust law), else
+        # thesis Table 8.11's 306 deg
+        raan, which = None, ""
+        for mock in (None, EXAMPLE):
+            try:
+                raan = target_raan_from_mock_run(scenario, DEFAULT_TABLE_DIR, mock)
+                which = "mock run of " + ("the centre of Table 8.13" if mock is None else mock.name)
+                break
+            except OptimizeError:
+                continue
+        if raan is None:
+            raan, which = math.radians(306.0), "thesis Table 8.11"
+        print(f"target RAAN: {math.degrees(raan):.3f} deg ({which})")
         for t0 in (-3600.0, 3600.0):
             sc = dataclasses.replace(scenario, launch_time_s=t0, target=TargetOrbit()._replace(raan=raan))
             frames.append(run_case(f"lateral_table_8_9_t0_{t0:+.0f}s", decisions, sc, vehicle, args.law))
