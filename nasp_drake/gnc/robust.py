@@ -45,6 +45,42 @@ exists, from the failure mechanisms measured on the thesis laws (docs/control_ro
    orbit; moved 1 km lower it pulls up at 7.56 km/s and falls back: the default is 7.65 km/s.
    For a near-horizontal ellipse from 48 km to 120 km the perigee speed is 7.90 km/s; the thrust
    during the pull-up supplies the difference.
+
+The lateral laws (8-12), from the failures of thesis Table 8.9 with the lateral parameters of Table 8.12
+(before them 121 of 128 Sobol vectors ended on an alpha limit, against 4 of the same 128 flown
+longitudinally; docs/control_robustness.md):
+
+8. **Side-force hedge in the bank NDI** (:func:`hedged_side_force`). Eq 6.48 inverts the side force,
+   which holds the rudder's (and elevons') side force of the *current* deflection. The rate INDI moves
+   the rudder to make yaw moment; its side force changes the bank command by
+   q S CY_delta / (m (g - V^2/r)) per radian of rudder: 3.8 deg per deg at Mach 12.5, 25 kPa,
+   3.99 km/s. That loop (rudder -> side force -> bank command -> roll/yaw rates -> rudder) has a gain
+   above one: a 1.4 s oscillation of rudder and bank command grows from 1080 s until the rudder
+   saturates and the sideslip diverges (seen: 25 deg at 1097 s). As in law 1 the pseudo-control's own
+   force is removed from what the outer loop inverts; the airframe's sideslip side force stays in.
+9. **Bank reference limiter** (:func:`limited_bank_command`): |sigma_cmd| <= ``bank_limit`` and
+   |sigma_cmd - sigma| <= ``bank_error_max`` (1 deg: with K_bank = 2 1/s a bank rate of at most
+   2 deg/s). The NDI bank law answers a heading error with a bank of about
+   atan(K_chi V dchi / (g - V^2/r)): 222 deg per deg of heading error at 4 km/s, ~1000 at 6.7 km/s,
+   since the vertical force it must leave shrinks to zero at orbital speed. Any step of the heading
+   reference (the hand-over of law 10, the vertex) then commands a bank step of tens of degrees, which
+   the roll INDI answers with the elevons the pitch trim already needs.
+10. **Vertex hand-over only where the heading law is ill-conditioned** (:func:`near_latitude_vertex`).
+    The thesis-law guard hands over to wings level where the inertial heading is within 10 deg of
+    east, which also holds at the equator for any commanded inclination below 10 deg
+    (delta_i0 near -45 deg): there chi_I = 90 deg - i exactly and the law is well conditioned, and
+    leaving the band stepped the reference by 10 deg (seen: bank command 77 deg at 85 s, then loss
+    of control at 93 s). The condition is now the sensitivity d chi_I / d lat = tan(lat) tan(chi_I)
+    (5.5 rad/rad, what the 10 deg band gives for the 45 deg target near its vertex).
+11. **Heading reference on the flown branch** (:func:`ground_heading_on_branch`): eq 5.29 has only
+    the northbound branch, so a vehicle that has passed its vertex (a long cruise) is asked to turn
+    back north by 20 deg; the southbound branch meets the northbound one at the vertex.
+12. **Bank within the lift margin** (:func:`lift_bank_limit`): banking while holding the vertical
+    lift needs L / cos(sigma); the bank is limited to what the lift at the usable alpha
+    (alpha_max - the ascent's alpha error of law 3) can carry, and to the current bank when law 4
+    holds alpha (pitch trim spent: thrust vector at its limit and the elevons beyond 60 %). Seen
+    without it: at 53 km, Mach 19.6, thrust vector at 25 deg and elevons at -12.5 deg, a bank command
+    of 35 deg drove the left elevon and the rudder to their limits and the sideslip to 54 deg.
 """
 
 import math
