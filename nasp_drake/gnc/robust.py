@@ -79,8 +79,11 @@ longitudinally; docs/control_robustness.md):
     lift needs L / cos(sigma); the bank is limited to what the lift at the usable alpha
     (alpha_max - the ascent's alpha error of law 3) can carry, and to the current bank when law 4
     holds alpha (pitch trim spent: thrust vector at its limit and the elevons beyond 60 %). Seen
-    without it: at 53 km, Mach 19.6, thrust vector at 25 deg and elevons at -12.5 deg, a bank command
-    of 35 deg drove the left elevon and the rudder to their limits and the sideslip to 54 deg.
+    without it: cruising at Mach 12.5, 44.6 km, thrust vector at 25 deg and elevons at -13.8 deg, a
+    heading error of 0.08 deg asked for a 20 deg bank (law 9's gain at 4.4 km/s), alpha rose to hold
+    the vertical lift and diverged (13.6 deg at 3004 s); with it the run ends on time. The hold can
+    release and re-engage as the elevons cross 60 %; the 1 deg step of law 9 keeps the bank from
+    jumping meanwhile (with 5 deg the Table 8.13 centre, heading guidance on, lost control at 1792 s).
 """
 
 import math
