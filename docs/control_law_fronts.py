@@ -3,8 +3,8 @@
     python docs/control_law_fronts.py ROBUST_RUN THESIS_RUN [--png docs/control_law_fronts.png]
 
 Each argument is a campaign folder written by ``python -m nasp_drake.optimize --out DIR`` (its
-``t0_*/seed_*/generations/gen_*.csv``). For each law it prints the individuals evaluated (deduplicated
-decision vectors over all generation files), how many of them reach 120 km and how many of those are
+``t0_*/seed_*/generations/gen_*.csv``, the population after each generation, gen_0000 the initial one). For
+each law it prints the distinct population members over all generations, how many of them reach 120 km and how many of those are
 feasible (not failed: payload > 0 within the Table 8.6 limits), the best payload, and the final
 population's termination reasons; it plots the non-dominated feasible individuals of all generations
 (f1 = 1 - payload fraction, f2 = orbit error, thesis eq 5.14) of both laws, with every feasible
@@ -69,7 +69,7 @@ def main(argv=None):
     for label, campaign, colour in (("robust", args.robust, "tab:blue"), ("thesis", args.thesis, "tab:red")):
         unique, last = load_run(campaign)
         s = summary(label, unique, last)
-        print(f"{label:7s} evaluated {s['evaluated']}, reach 120 km {s['reach_120_km']} (feasible {s['feasible']}), "
+        print(f"{label:7s} distinct population members {s['evaluated']}, reach 120 km {s['reach_120_km']} (feasible {s['feasible']}), "
               f"best payload {s['best_payload_kg']:.0f} kg, alpha-limit endings {s['alpha_endings']}; "
               f"last generation: {s['last_generation_reasons']}")
         ok = feasible(unique)
