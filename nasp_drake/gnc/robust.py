@@ -45,6 +45,45 @@ exists, from the failure mechanisms measured on the thesis laws (docs/control_ro
    orbit; moved 1 km lower it pulls up at 7.56 km/s and falls back: the default is 7.65 km/s.
    For a near-horizontal ellipse from 48 km to 120 km the perigee speed is 7.90 km/s; the thrust
    during the pull-up supplies the difference.
+
+The lateral laws (8-12), from the failures of thesis Table 8.9 with the lateral parameters of Table 8.12
+(before them 121 of 128 Sobol vectors ended on an alpha limit, against 4 of the same 128 flown
+longitudinally; docs/control_robustness.md):
+
+8. **Side-force hedge in the bank NDI** (:func:`hedged_side_force`). Eq 6.48 inverts the side force,
+   which holds the rudder's (and elevons') side force of the *current* deflection. The rate INDI moves
+   the rudder to make yaw moment; its side force changes the bank command by
+   q S CY_delta / (m (g - V^2/r)) per radian of rudder: 3.8 deg per deg at Mach 12.5, 25 kPa,
+   3.99 km/s. That loop (rudder -> side force -> bank command -> roll/yaw rates -> rudder) has a gain
+   above one: a 1.4 s oscillation of rudder and bank command grows from 1080 s until the rudder
+   saturates and the sideslip diverges (seen: 25 deg at 1097 s). As in law 1 the pseudo-control's own
+   force is removed from what the outer loop inverts; the airframe's sideslip side force stays in.
+9. **Bank reference limiter** (:func:`limited_bank_command`): |sigma_cmd| <= ``bank_limit`` and
+   |sigma_cmd - sigma| <= ``bank_error_max`` (1 deg: with K_bank = 2 1/s a bank rate of at most
+   2 deg/s). The NDI bank law answers a heading error with a bank of about
+   atan(K_chi V dchi / (g - V^2/r)): 222 deg per deg of heading error at 4 km/s, ~1000 at 6.7 km/s,
+   since the vertical force it must leave shrinks to zero at orbital speed. Any step of the heading
+   reference (the hand-over of law 10, the vertex) then commands a bank step of tens of degrees, which
+   the roll INDI answers with the elevons the pitch trim already needs.
+10. **Vertex hand-over only where the heading law is ill-conditioned** (:func:`near_latitude_vertex`).
+    The thesis-law guard hands over to wings level where the inertial heading is within 10 deg of
+    east, which also holds at the equator for any commanded inclination below 10 deg
+    (delta_i0 near -45 deg): there chi_I = 90 deg - i exactly and the law is well conditioned, and
+    leaving the band stepped the reference by 10 deg (seen: bank command 77 deg at 85 s, then loss
+    of control at 93 s). The condition is now the sensitivity d chi_I / d lat = tan(lat) tan(chi_I)
+    (5.5 rad/rad, what the 10 deg band gives for the 45 deg target near its vertex).
+11. **Heading reference on the flown branch** (:func:`ground_heading_on_branch`): eq 5.29 has only
+    the northbound branch, so a vehicle that has passed its vertex (a long cruise) is asked to turn
+    back north by 20 deg; the southbound branch meets the northbound one at the vertex.
+12. **Bank within the lift margin** (:func:`lift_bank_limit`): banking while holding the vertical
+    lift needs L / cos(sigma); the bank is limited to what the lift at the usable alpha
+    (alpha_max - the ascent's alpha error of law 3) can carry, and to the current bank when law 4
+    holds alpha (pitch trim spent: thrust vector at its limit and the elevons beyond 60 %). Seen
+    without it: cruising at Mach 12.5, 44.6 km, thrust vector at 25 deg and elevons at -13.8 deg, a
+    heading error of 0.08 deg asked for a 20 deg bank (law 9's gain at 4.4 km/s), alpha rose to hold
+    the vertical lift and diverged (13.6 deg at 3004 s); with it the run ends on time. The hold can
+    release and re-engage as the elevons cross 60 %; the 1 deg step of law 9 keeps the bank from
+    jumping meanwhile (with 5 deg the Table 8.13 centre, heading guidance on, lost control at 1792 s).
 """
 
 import math
@@ -120,3 +159,67 @@ def neutral_surface(deflection, max_step):
 def pull_up_allowed(inertial_speed, speed_min):
     """True when the inertial speed [m/s] has reached the minimum pull-up speed (robust law 7)."""
     return inertial_speed >= speed_min
+
+
+@njit(cache=True)
+def hedged_side_force(side, surface_side_force):
+    """The side-like force less that of the control surfaces' current deflections [N] (robust law 8)."""
+    return side - surface_side_force
+
+
+@njit(cache=True)
+def limited_bank_command(bank, bank_target, bank_limit, max_error):
+    """Bank command within +-bank_limit and at most ``max_error`` from the current bank (robust law 9)."""
+    target = min(max(bank_target, -bank_limit), bank_limit)
+    return bank + min(max(target - bank, -max_error), max_error)
+
+
+@njit(cache=True)
+def near_latitude_vertex(inclination, latitude, max_sensitivity):
+    """True where the reference heading for ``inclination`` is ill-conditioned in latitude (robust law 10).
+
+    chi_I = asin(cos i / cos lat) (eq 5.29) has d chi_I / d lat = tan(lat) tan(chi_I); beyond
+    ``max_sensitivity`` (or past the vertex, |cos i / cos lat| >= 1) the heading law hands over.
+    """
+    ratio = abs(math.cos(inclination) / math.cos(latitude))
+    if ratio >= 1.0:
+        return True
+    return abs(math.tan(latitude)) * ratio / math.sqrt(1.0 - ratio * ratio) > max_sensitivity
+
+
+@njit(cache=True)
+def ground_heading_on_branch(inclination, latitude, southbound, inertial_speed, equatorial_surface_speed):
+    """Reference ground heading for ``inclination`` on the branch the vehicle flies (robust law 11).
+
+    Eqs 5.24-5.25 as gnc.reference.ground_heading_for_inclination_cos_i (northbound:
+    chi_I = asin(cos i / cos lat)); ``southbound`` (north velocity < 0, past the vertex) takes
+    chi_I = pi - asin(cos i / cos lat). The two branches meet at the vertex (chi_I = 90 deg), so the
+    reference stays continuous through it instead of stepping back to the northbound heading.
+    """
+    ratio = math.sin(0.5 * math.pi - inclination) / math.cos(latitude)
+    ratio = min(1.0, max(-1.0, ratio))
+    chi_inertial = math.asin(ratio)
+    if southbound:
+        chi_inertial = math.pi - chi_inertial
+    east = inertial_speed * math.sin(chi_inertial) - equatorial_surface_speed * math.cos(latitude)
+    north = inertial_speed * math.cos(chi_inertial)
+    return math.atan2(east, north)
+
+
+@njit(cache=True)
+def lift_bank_limit(bank, lift, lift_slope, alpha, alpha_allowed, bank_limit):
+    """Largest bank [rad] at which the current vertical lift can still be held (robust law 12).
+
+    Banking to sigma with the vertical lift L cos(bank) kept needs the lift L cos(bank) / cos(sigma);
+    the most lift the vehicle can make is L + dL/dalpha max(alpha_allowed - alpha, 0) (``lift_slope``
+    = q S CL_alpha [N/rad]), so cos(sigma_max) = L cos(bank) / (L + dL/dalpha (alpha_allowed - alpha)).
+    With alpha_allowed = alpha (no more alpha: pitch authority spent) sigma_max = |bank|: the bank may
+    shrink, not grow. No limit beyond ``bank_limit`` when the vertical lift is not positive.
+    """
+    vertical = lift * math.cos(bank)
+    if vertical <= 0.0:
+        return bank_limit
+    available = lift + lift_slope * max(alpha_allowed - alpha, 0.0)
+    if available <= vertical:
+        return min(abs(bank), bank_limit)
+    return min(math.acos(vertical / available), bank_limit)
