@@ -39,7 +39,7 @@ THESIS = "python -m nasp_drake.optimize --out runs/thesis --population 300 --gen
 WINDOW = ("python -m nasp_drake.optimize --out runs/window --lateral --population 300 --generations 500 "
           "--mock-decision-vector examples/decision_t0_0_reaches_orbit.json --launch-time "
           "-7200 -3600 -1800 -1200 -600 0 600 1200 1800 3600 7200")
-REFINE = "python -m nasp_drake.refine runs/window --sobol 256 --local 3"
+REFINE = "python -m nasp_drake.refine runs/window --sobol 256 --local 3 --accuracy 0.02"
 REPORT = "python -m nasp_drake.report runs/window"
 RESUME = "python -m nasp_drake.optimize --resume runs/thesis"
 

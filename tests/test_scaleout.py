@@ -66,6 +66,7 @@ def test_same_front_in_process_and_on_one_and_two_workers(tables):
     assert stats["chunks"] - next(iter(before.values()))["chunks"] == 3 * 3
 
 
+@pytest.mark.slow  # 30-50 s of worker start-ups; CI runs it with the slow suite
 def test_a_worker_killed_mid_generation_loses_nothing(tables):
     import os
     import signal
@@ -107,6 +108,7 @@ def dataclasses_replace(obj, **changes):
     return dataclasses.replace(obj, **changes)
 
 
+@pytest.mark.slow  # 30-50 s of worker start-ups; CI runs it with the slow suite
 def test_campaign_runs_fail_alone_and_resume(tmp_path, tables, monkeypatch):
     args = ["--population", "5", "--generations", "1", "--algorithm", "moead_gen", "--tables", str(tables), "--quiet"]
     assert optimize.main(["--out", str(tmp_path / "here"), "--seeds", "100", *args]) == 0
