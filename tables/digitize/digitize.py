@@ -250,7 +250,6 @@ def snap(dark, px, py, radius, half_box=14, x_slack=4, min_ink=12):
     Returns (x, y, ink) or None when no ink is found.
     """
     h, w = dark.shape
-    best = None
     ys = np.arange(int(round(py - radius)), int(round(py + radius)) + 1)
     xs = np.arange(int(round(px - x_slack)), int(round(px + x_slack)) + 1)
     integral = np.pad(dark.astype(np.int32), ((1, 0), (1, 0))).cumsum(0).cumsum(1)
