@@ -211,13 +211,16 @@ def build_report(campaign: Path, out: Path | None = None, simulate: bool = True,
                "front_size": len(front), "thesis_payload_kg": thesis}
         accurate = front[front["f2"] <= ACCURATE_F2] if not front.empty else front
         row.update(accurate=int(len(accurate)), selected_payload_kg=float("nan"), selected_f2=float("nan"),
-                   best_payload_kg=float("nan"), best_payload_f2=float("nan"))
+                   best_payload_kg=float("nan"), best_payload_f2=float("nan"),
+                   best_accurate_payload_kg=float("nan"), best_accurate_f2=float("nan"))
         if not front.empty:
             best = front.sort_values("payload_kg").iloc[-1]
             row.update(best_payload_kg=float(best["payload_kg"]), best_payload_f2=float(best["f2"]))
         if accurate.empty:
             payload_rows.append(row)
             continue
+        top = accurate.sort_values("payload_kg").iloc[-1]  # the accurate end of the front: most payload, f2 <= 0.02
+        row.update(best_accurate_payload_kg=float(top["payload_kg"]), best_accurate_f2=float(top["f2"]))
         choice = knee(accurate)
         row.update(selected_payload_kg=float(choice["payload_kg"]), selected_f1=float(choice["f1"]),
                    selected_f2=float(choice["f2"]))
@@ -281,17 +284,21 @@ def _markdown(campaign, runs, payload, budget, raan) -> str:
     lines += ["", "## Payload per launch time (thesis Table 8.15)", "",
               f"Selected: the knee of the feasible individuals that reach the target orbit accurately, f2 <= "
               f"{ACCURATE_F2} (the thesis's threshold of section 8.3.4; above it the node is not where it should be). "
-              "The most efficient feasible individual of any accuracy is shown beside it with its f2: a large f2 "
-              "there means an ascent that did not move the node.", "",
+              "Beside it: the most efficient accurate individual (the accurate end of the front, what a mission "
+              "that only needs f2 <= 0.02 would fly), and the most efficient feasible individual of any accuracy "
+              "with its f2: a large f2 there means an ascent that did not move the node.", "",
               "| launch time [s] | feasible / evaluated | accurate (f2 <= 0.02) | selected payload [kg] | f2 | "
-              "RAAN error [deg] | inclination [deg] | most efficient feasible [kg] (f2) | thesis [kg] | ours - thesis [kg] |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "RAAN error [deg] | inclination [deg] | most efficient accurate [kg] (f2) | "
+              "most efficient feasible [kg] (f2) | thesis [kg] | ours - thesis [kg] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in payload.iterrows():
         thesis = r.get("thesis_payload_kg")
         diff = r["selected_payload_kg"] - thesis if thesis is not None and not pd.isna(thesis) else float("nan")
         lines.append(f"| {r['launch_time_s']:g} | {int(r['feasible'])} / {int(r['evaluated'])} | {int(r['accurate'])} | "
                      f"{_fmt(r['selected_payload_kg'])} | {_fmt(r.get('selected_f2', float('nan')), 4)} | "
                      f"{_fmt(r.get('raan_error_deg', float('nan')), 2)} | {_fmt(r.get('inclination_deg', float('nan')), 2)} | "
+                     f"{_fmt(r.get('best_accurate_payload_kg', float('nan')))} "
+                     f"({_fmt(r.get('best_accurate_f2', float('nan')), 4)}) | "
                      f"{_fmt(r['best_payload_kg'])} ({_fmt(r.get('best_payload_f2', float('nan')), 4)}) | "
                      f"{_fmt(thesis)} | {_fmt(diff)} |")
     if not budget.empty:
@@ -340,6 +347,9 @@ def _plots(out, payload, budget, raan, fronts, trajectories):
     ax.plot([t / 3600 for t in th], [THESIS_PAYLOAD_KG[t] for t in th], "s--", c="0.4", label="thesis Table 8.15")
     p = payload.sort_values("launch_time_s")
     ax.plot(p["launch_time_s"] / 3600, p["selected_payload_kg"], "o-", c="C0", label=f"nasp_drake, selected (f2 <= {ACCURATE_F2})")
+    if "best_accurate_payload_kg" in p:
+        ax.plot(p["launch_time_s"] / 3600, p["best_accurate_payload_kg"], "v-.", c="C2",
+                label=f"nasp_drake, most efficient accurate (f2 <= {ACCURATE_F2})")
     if "best_payload_kg" in p:
         ax.plot(p["launch_time_s"] / 3600, p["best_payload_kg"], "^:", c="C1", label="nasp_drake, most efficient feasible, any f2 (node not moved)")
     ax.set(xlabel="launch time t0 [h]", ylabel="available payload [kg]", title="Payload per launch time")

@@ -47,6 +47,8 @@ def test_report_of_a_finished_and_an_interrupted_launch_time(tmp_path):
     assert payload.loc[0.0, "accurate"] == 2
     assert payload.loc[0.0, "selected_payload_kg"] == 2300.0
     assert payload.loc[0.0, "best_payload_kg"] == 7600.0 and payload.loc[0.0, "best_payload_f2"] == 0.030
+    # the accurate end of the front: the most payload with f2 <= 0.02
+    assert payload.loc[0.0, "best_accurate_payload_kg"] == 6100.0 and payload.loc[0.0, "best_accurate_f2"] == 0.010
     assert payload.loc[0.0, "feasible"] == 3  # the failed one at 120 km does not count
     assert payload.loc[3600.0, "selected_payload_kg"] == 6100.0
     assert payload.loc[3600.0, "payload_cost_kg"] == 2300.0 - 6100.0
