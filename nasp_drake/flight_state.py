@@ -47,8 +47,6 @@ from .environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from .frames import (
     C_I_B,
     C_R_I,
-    C_TG_V,
-    C_V_R,
     C_I_R,
     C_R_V,
     C_V_TG,
@@ -56,7 +54,6 @@ from .frames import (
     mat3_mul,
     mat3_transpose,
     mat3_vec,
-    matrix_from_quaternion,
     quaternion_from_matrix,
     wrap_two_pi,
 )
@@ -219,36 +216,6 @@ def flight_state_kernel(r_I, v_I, q, rotation_angle, omega, out):
     out[FS_VELOCITY_NORTH] = v_V0
     out[FS_VELOCITY_EAST] = v_V1
     out[FS_VELOCITY_DOWN] = v_V2
-
-
-@njit(cache=True)
-def flight_state_kernel_arrays(r_I, v_I, q, rotation_angle, omega, out):
-    """:func:`flight_state_kernel` composed of the frames.py array functions (the reference it must match)."""
-    c_r_i = C_R_I(rotation_angle)
-    r_R = mat3_vec(c_r_i, r_I)
-    radius, longitude, latitude = spherical_position(r_R)
-    c_v_r = C_V_R(longitude, latitude)
-    v_V = mat3_vec(c_v_r, ground_velocity_R(r_I, v_I, rotation_angle, omega))
-    ground_speed, gamma, chi = speed_flight_path_heading(v_V)
-
-    c_tg_i = mat3_mul(C_TG_V(gamma, chi), mat3_mul(c_v_r, c_r_i))
-    c_tg_b = mat3_mul(c_tg_i, matrix_from_quaternion(q))
-    alpha, beta, bank = aerodynamic_angles_from_C_TG_B(c_tg_b)
-
-    out[FS_ALTITUDE] = radius - R_EARTH_MEAN
-    out[FS_RADIUS] = radius
-    out[FS_LATITUDE] = latitude
-    out[FS_LONGITUDE] = longitude
-    out[FS_GROUND_SPEED] = ground_speed
-    out[FS_INERTIAL_SPEED] = math.sqrt(v_I[0] * v_I[0] + v_I[1] * v_I[1] + v_I[2] * v_I[2])
-    out[FS_FLIGHT_PATH_ANGLE] = gamma
-    out[FS_HEADING] = chi
-    out[FS_ANGLE_OF_ATTACK] = alpha
-    out[FS_SIDESLIP] = beta
-    out[FS_BANK] = bank
-    out[FS_VELOCITY_NORTH] = v_V[0]
-    out[FS_VELOCITY_EAST] = v_V[1]
-    out[FS_VELOCITY_DOWN] = v_V[2]
 
 
 @njit(cache=True)

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 from nasp_drake import flight_state as S
 from nasp_drake import frames as F
@@ -68,6 +69,26 @@ def test_kernel_and_wrapper_agree():
     assert out[S.FS_VELOCITY_DOWN] == pytest.approx(-900.0 * math.sin(0.1), rel=1e-12)
 
 
+@njit
+def _reference_flight_state(r_I, v_I, q, rotation_angle, omega, out):
+    """flight_state_kernel composed of the frames.py array functions: the oracle it must match bit for bit."""
+    c_r_i = F.C_R_I(rotation_angle)
+    radius, longitude, latitude = S.spherical_position(F.mat3_vec(c_r_i, r_I))
+    c_v_r = F.C_V_R(longitude, latitude)
+    v_V = F.mat3_vec(c_v_r, S.ground_velocity_R(r_I, v_I, rotation_angle, omega))
+    ground_speed, gamma, chi = S.speed_flight_path_heading(v_V)
+    c_tg_i = F.mat3_mul(F.C_TG_V(gamma, chi), F.mat3_mul(c_v_r, c_r_i))
+    alpha, beta, bank = S.aerodynamic_angles_from_C_TG_B(F.mat3_mul(c_tg_i, F.matrix_from_quaternion(q)))
+    values = (radius - R_EARTH_MEAN, radius, latitude, longitude, ground_speed,
+              math.sqrt(v_I[0] * v_I[0] + v_I[1] * v_I[1] + v_I[2] * v_I[2]), gamma, chi, alpha, beta, bank,
+              v_V[0], v_V[1], v_V[2])
+    slots = (S.FS_ALTITUDE, S.FS_RADIUS, S.FS_LATITUDE, S.FS_LONGITUDE, S.FS_GROUND_SPEED, S.FS_INERTIAL_SPEED,
+             S.FS_FLIGHT_PATH_ANGLE, S.FS_HEADING, S.FS_ANGLE_OF_ATTACK, S.FS_SIDESLIP, S.FS_BANK,
+             S.FS_VELOCITY_NORTH, S.FS_VELOCITY_EAST, S.FS_VELOCITY_DOWN)
+    for k in range(len(slots)):
+        out[slots[k]] = values[k]
+
+
 def test_allocation_free_kernel_is_bit_identical_to_the_array_composition():
     """flight_state_kernel (register tuples) against the frames.py array functions it replaces, bit for bit."""
     n = 400
@@ -82,7 +103,7 @@ def test_allocation_free_kernel_is_bit_identical_to_the_array_composition():
             r, v, q = np.array([R_EARTH_MEAN, 0.0, 0.0]), np.array([0.0, OMEGA_EARTH * R_EARTH_MEAN, 0.0]), np.array([1.0, 0, 0, 0])
             theta = 0.0
         S.flight_state_kernel(r, v, q, theta, OMEGA_EARTH, got)
-        S.flight_state_kernel_arrays(r, v, q, theta, OMEGA_EARTH, ref)
+        _reference_flight_state(r, v, q, theta, OMEGA_EARTH, ref)
         assert np.array_equal(got, ref, equal_nan=True), (k, got - ref)
 
 
