@@ -25,8 +25,9 @@ CACHE_ENV = "NASP_DRAKE_CACHE"
 #: how many per-source folders to keep (other worktrees / branches share the root)
 KEEP = 8
 #: a module-level numba import (kernels are module-level @njit functions); a function that imports numba
-#: only to read its thread settings (the optimiser, the scale-out) holds no kernel
-_USES_NUMBA = re.compile(r"^(from numba|import numba)\b", re.MULTILINE)
+#: only to read its thread settings (the optimiser, the scale-out) holds no kernel; the hot kernels use
+#: nasp_drake.jit's decorator
+_USES_NUMBA = re.compile(r"^(from numba|import numba|from (\.+|nasp_drake\.)jit import)\b", re.MULTILINE)
 
 
 def kernel_sources(roots=KERNEL_ROOTS) -> list[Path]:

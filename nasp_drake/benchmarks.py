@@ -8,7 +8,11 @@ Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km
 - ``drake_s_per_ascent``: the same ascent through the Drake Diagram and our RK4 simulator;
 - ``batch_ascents_per_s``: a batch of ``--batch`` ascents (the example with jittered gamma nodes, so
   the lengths differ) on all cores, and the ratio to the same batch on one thread;
-- ``bare_lookup_s_per_ascent``: the floor, a bare RK4 loop over the same number of steps that makes
+- ``plant_floor_s_per_ascent``: the plant's share, the example's own RK4 steps and post-step evaluations
+  replayed at its flown states and actuator commands, without the G&C chain (the cost any closed-loop
+  ascent of this model with this integrator pays); ``fast_over_plant_floor`` is the ratio, and
+  1 - 1 / ratio the G&C chain's share of a step;
+- ``bare_lookup_s_per_ascent``: a lower floor, a bare RK4 loop over the same number of steps that makes
   only the fused table lookups a step needs (5 model evaluations: 5 x 5 interval searches, 28
   aerodynamic and 2 engine lookups each, plus the G&C chain's re-evaluations and 15 derivative
   lookups) and no physics; ``fast_over_floor`` is the ratio;
@@ -28,16 +32,20 @@ import sys
 import time
 
 import numpy as np
-from numba import njit
 
+from . import budget as B
+from .jit import kernel
+from .simulation.fast import rk4_step
+from .simulation.termination import termination_code
 from .vehicle import aerodynamics as A
 from .vehicle import bundle as V
+from .vehicle import model as M
 
 
-@njit(cache=True)
-def bare_rk4_with_lookups(x0, n_steps, dt, veh, point):
-    """RK4 of a trivial 14-state system making the fused lookups of a closed-loop step and no physics."""
-    x = x0.copy()
+@kernel
+def bare_rk4_with_lookups(x, n_steps, dt, veh, point):
+    """RK4 of a trivial 14-state system (``x``, advanced in place) making the fused lookups of a closed-loop step
+    and no physics; returns their sum."""
     acc = 0.0
     for i in range(n_steps):
         mach = 0.5 + 20.0 * i / n_steps
@@ -65,7 +73,22 @@ def bare_rk4_with_lookups(x0, n_steps, dt, veh, point):
         for s in range(3):
             for k in range(V.SC_DCD_DDELTA, V.SC_SIZE):
                 acc += V.surface_value(veh, point, s, k)
-    return x, acc
+    return acc
+
+
+@kernel
+def plant_replay(states, actuators, dt, params, veh, termination_limits, work, x_new, env, loads, point, budget):
+    """The plant's share of the example ascent: at each logged step, the step's RK4 (4 model evaluations and the
+    delta-V budget rates) and the post-step evaluation with its termination check, at the flown state and
+    actuators; no G&C. The cost any closed-loop ascent of this model and integrator pays per step."""
+    acc = 0.0
+    for i in range(states.shape[0]):
+        x, u = states[i], actuators[i]
+        rk4_step(x, u, dt, params, veh, work, x_new, budget)
+        M.environment_kernel(x_new, params, env)
+        M.vehicle_loads(x_new, u, env, params, veh, point, loads)
+        acc += termination_code(i * dt, x_new, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
+    return acc
 
 
 def _example_decision():
@@ -121,14 +144,41 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     # CPU time of this (single-threaded) process: less sensitive than the wall clock to other jobs' load
     out["fast_cpu_s_per_ascent"] = min(cpu)
 
+    x0 = scenario.initial_vector(decision)
+    say("plant floor: the example's RK4 steps and post-step evaluations at its flown states, no G&C ...")
+    from .simulation.fast import LOG_CMD, LOG_U, LOG_X, new_step_scratch, simulate_closed_loop
+    params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
+    flown = simulate_closed_loop(x0, np.zeros(M.U_SIZE), scenario.dt_s, steps, 1, params,
+                                 decision.gnc(scenario.settings), vehicle.bundle, scenario.limits(), 1,
+                                 np.zeros(M.U_SIZE))[6]  # every step logged: the flown states and actuators
+    states = np.ascontiguousarray(flown[:-1, LOG_X:LOG_U])
+    actuators = np.ascontiguousarray(flown[1:, LOG_U:LOG_CMD])  # row k+1 holds the commands of step k -> k+1
+    replay_args = (states, actuators, scenario.dt_s, params, vehicle.bundle, scenario.limits(), new_step_scratch(),
+                   np.empty(M.X_SIZE), np.empty(M.E_SIZE), np.empty(M.L_SIZE), V.new_aero_point(), np.zeros(B.B_SIZE))
+    plant_replay(*replay_args)
+    plant, plant_cpu = [], []
+    for _ in range(repeats):
+        t, c = time.perf_counter(), time.process_time()
+        plant_replay(*replay_args)
+        plant.append(time.perf_counter() - t)
+        plant_cpu.append(time.process_time() - c)
+    scale = steps / states.shape[0]
+    out["plant_floor_s_per_ascent"] = min(plant) * scale
+    out["plant_floor_cpu_s_per_ascent"] = min(plant_cpu) * scale
+    out["fast_over_plant_floor"] = out["fast_s_per_ascent"] / out["plant_floor_s_per_ascent"]
+    out["fast_over_plant_floor_cpu"] = out["fast_cpu_s_per_ascent"] / out["plant_floor_cpu_s_per_ascent"]
+    say(f"  plant floor {out['plant_floor_s_per_ascent']:.3f} s per ascent; fast path / plant floor = "
+        f"{out['fast_over_plant_floor']:.2f} (the G&C chain's share: "
+        f"{1.0 - 1.0 / out['fast_over_plant_floor']:.0%})")
+
     say("floor: bare RK4 loop with the step's fused lookups ...")
     x0 = scenario.initial_vector(decision)
     point = V.new_aero_point()
-    bare_rk4_with_lookups(x0, 10, 0.1, vehicle.bundle, point)
+    bare_rk4_with_lookups(x0.copy(), 10, 0.1, vehicle.bundle, point)
     bare, bare_cpu = [], []
     for _ in range(repeats):
         t, c = time.perf_counter(), time.process_time()
-        bare_rk4_with_lookups(x0, steps, 0.1, vehicle.bundle, point)
+        bare_rk4_with_lookups(x0.copy(), steps, 0.1, vehicle.bundle, point)
         bare.append(time.perf_counter() - t)
         bare_cpu.append(time.process_time() - c)
     out["bare_lookup_s_per_ascent"] = min(bare)
@@ -206,6 +256,8 @@ def _table(result: dict) -> str:
         ("steps of the example ascent", f"{result['steps']}"),
         ("fast path, s per ascent (min)", f"{result['fast_s_per_ascent']:.4f}  ({result['fast_us_per_step']:.2f} us/step; "
                                           f"CPU {result['fast_cpu_s_per_ascent']:.4f} s)"),
+        ("plant floor (RK4 + post-step, no G&C)", f"{result['plant_floor_s_per_ascent']:.4f}  "
+                                                  f"(fast / plant floor = {result['fast_over_plant_floor']:.2f})"),
         ("floor (bare RK4 + fused lookups)", f"{result['bare_lookup_s_per_ascent']:.4f}  "
                                              f"(fast / floor = {result['fast_over_floor']:.2f})"),
         ("Drake path, s per ascent", "skipped" if result["drake_s_per_ascent"] is None else

@@ -47,7 +47,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 from .environment.earth import G0
 from .vehicle import model as M
@@ -64,7 +65,7 @@ assert len(BUDGET_NAMES) == B_SIZE
 MIN_SPEED = 1.0
 
 
-@njit(cache=True)
+@kernel
 def budget_rates(state, env, loads, omega_earth, out):
     """Rates [m/s^2] of the budget terms (``B_*`` layout) at one state, from the plant's loads and environment.
 

@@ -43,6 +43,8 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
+from .jit import kernel
+
 from .environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from .frames import (
     C_I_B,
@@ -79,7 +81,7 @@ FS_SIZE = 14
 # ---------------------------------------------------------------- kernels: state -> flight condition
 
 
-@njit(cache=True)
+@kernel
 def spherical_position(r_R):
     """(radius [m], longitude in [0, 2 pi), geocentric latitude) of a rotating-frame position."""
     horizontal = math.sqrt(r_R[0] * r_R[0] + r_R[1] * r_R[1])
@@ -99,7 +101,7 @@ def ground_velocity_R(r_I, v_I, rotation_angle, omega=OMEGA_EARTH):
     return mat3_vec(C_R_I(rotation_angle), v_rel)
 
 
-@njit(cache=True)
+@kernel
 def speed_flight_path_heading(v_V):
     """(speed [m/s], flight-path angle, heading) of a velocity in V (north-east-down) axes."""
     horizontal = math.sqrt(v_V[0] * v_V[0] + v_V[1] * v_V[1])
@@ -109,7 +111,7 @@ def speed_flight_path_heading(v_V):
     return speed, gamma, chi
 
 
-@njit(cache=True)
+@kernel
 def aerodynamic_angles_from_C_TG_B(c):
     """(alpha, beta, bank) from the body-to-trajectory matrix C_TG_B = C_x(-bank) C_z(beta) C_y(-alpha)."""
     s_beta = min(1.0, max(-1.0, c[0, 1]))
@@ -169,7 +171,7 @@ def _t_matrix_from_quaternion(q):
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-@njit(cache=True)
+@kernel
 def flight_state_kernel(r_I, v_I, q, rotation_angle, omega, out):
     """Fill out[0:FS_SIZE] (``FS_*`` layout) from r_I [m], v_I [m/s], q = [w,x,y,z] of C_I_B and theta [rad].
 
@@ -258,7 +260,7 @@ def initial_state_kernel(
     return r_I, v_I, q, omega_B
 
 
-@njit(cache=True)
+@kernel
 def ground_heading_for_inclination(inclination, latitude, inertial_speed, equatorial_surface_speed):
     """Ground-relative heading [rad] that puts a speed ``inertial_speed`` into ``inclination`` (eqs 5.15-5.16).
 

@@ -106,6 +106,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..jit import kernel
+
 # ---------------------------------------------------------------------------
 # Constants of the standard (Table 2), SI units with kmol.
 # ---------------------------------------------------------------------------
@@ -195,7 +197,7 @@ _UPPER_LAST = _UPPER.shape[1] - 1
 # ---------------------------------------------------------------------------
 # Kernels
 # ---------------------------------------------------------------------------
-@njit(cache=True)
+@kernel
 def _lower_kernel(z):
     """(T, P, rho, C_s, M) for -5 km <= z < 86 km, standard part 1.2 (see module docstring)."""
     h = R0 * z / (R0 + z)  # geopotential altitude [m']
@@ -219,7 +221,7 @@ def _lower_kernel(z):
     return t_m * ratio, p, rho, a, M0 * ratio
 
 
-@njit(cache=True)
+@kernel
 def _upper_temperature(z):
     """Kinetic temperature [K] for 86 km <= z <= 1000 km (eqs 25, 27, 29, 31)."""
     if z < _Z8:
@@ -233,7 +235,7 @@ def _upper_temperature(z):
     return _T_INF - (_T_INF - _T10) * np.exp(-_LAMBDA * xi)
 
 
-@njit(cache=True)
+@kernel
 def _hermite(x, k, t, h, row):
     """Cubic Hermite of table row `row` (ln value) with one-sided slopes rows row+1 (left), row+2 (right)."""
     t2 = t * t
@@ -246,7 +248,7 @@ def _hermite(x, k, t, h, row):
     )
 
 
-@njit(cache=True)
+@kernel
 def _upper_kernel(z):
     """(T, P, rho, C_s, M) for 86 km <= z <= 1000 km: exact T, interpolated P and rho."""
     t_k = _upper_temperature(z)
@@ -260,7 +262,7 @@ def _upper_kernel(z):
     return t_k, p, rho, a, m
 
 
-@njit(cache=True)
+@kernel
 def us76_full_kernel(altitude_m):
     """US76 (T [K], P [Pa], rho [kg/m^3], C_s [m/s], M [kg/kmol]) at geometric altitude [m].
 
@@ -273,7 +275,7 @@ def us76_full_kernel(altitude_m):
     return _upper_kernel(altitude_m)
 
 
-@njit(cache=True)
+@kernel
 def us76_kernel(altitude_m):
     """US76 (T [K], P [Pa], rho [kg/m^3], C_s [m/s]) at geometric altitude [m]; njit, floats only.
 
@@ -298,7 +300,7 @@ def _us76_rows(altitudes):
     return out
 
 
-@njit(cache=True)
+@kernel
 def _fingerprint(rows):
     """A sum that changes with any table entry; the same code for the frozen and the loaded table."""
     acc = 0.0
@@ -308,7 +310,7 @@ def _fingerprint(rows):
     return acc
 
 
-@njit(cache=True)
+@kernel
 def _frozen_fingerprint():
     return _fingerprint(_UPPER)
 

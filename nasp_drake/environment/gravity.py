@@ -14,10 +14,12 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
+from ..jit import kernel
+
 from .earth import J2_EARTH, MU_EARTH, R_J2_REFERENCE
 
 
-@njit(cache=True)
+@kernel
 def gravity_potential_kernel(x, y, z, mu, j2, r_ref):
     """Gravity potential U [m^2/s^2] (positive convention, g = grad U), eq 4.5 to J2."""
     r2 = x * x + y * y + z * z
@@ -26,7 +28,7 @@ def gravity_potential_kernel(x, y, z, mu, j2, r_ref):
     return mu / r * (1.0 - j2 * (r_ref * r_ref / r2) * 0.5 * (3.0 * s * s - 1.0))
 
 
-@njit(cache=True)
+@kernel
 def gravity_acceleration_kernel(x, y, z, mu, j2, r_ref, out):
     """Write the point-mass + J2 acceleration [m/s^2] at inertial position (x, y, z) into out[0:3].
 

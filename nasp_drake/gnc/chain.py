@@ -15,14 +15,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..jit import copy_into, kernel
+
 from ..flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING, FS_LATITUDE,
                             FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH, flight_state_kernel)
 from ..vehicle import aerodynamics as A
 from ..vehicle import bundle as V
 from ..vehicle import model as M
 from . import layout as C
-from .attitude import (body_rate_command, indi_increment, limit_command, pull_up_max_step, rcs_effectiveness,
-                       surface_effectiveness)
+from .attitude import (SolveScratch, body_rate_command_xyz, indi_increment_into, limit_command, new_solve_scratch,
+                       pull_up_max_step, rcs_effectiveness, surface_effectiveness)
 from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates, velocity_virtual_control,
                        wrap_angle)
 from . import reference as R
@@ -37,7 +39,7 @@ from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness, trim_in
 NEAR_VERTEX_SIN_HEADING = math.cos(math.radians(10.0))
 
 
-@njit(cache=True)
+@kernel
 def gamma_reference(altitude, gnc):
     """Reference flight-path angle of the packed decision vector (gnc.reference, eq 7.8)."""
     n = C.N_GAMMA_NODES
@@ -45,7 +47,7 @@ def gamma_reference(altitude, gnc):
                              gnc[C.G_GAMMA_D:C.G_GAMMA_D + n])
 
 
-@njit(cache=True)
+@kernel
 def alpha_reference(altitude, gnc):
     """Reference angle of attack from the pull-up to the cut-off (gnc.reference, eq 7.8)."""
     n = C.N_ALPHA_NODES
@@ -53,7 +55,7 @@ def alpha_reference(altitude, gnc):
                              gnc[C.G_ALPHA_D:C.G_ALPHA_D + n])
 
 
-@njit(cache=True)
+@kernel
 def heading_reference(altitude, latitude, gnc, equatorial_surface_speed):
     """Reference ground heading for the target inclination plus the deviation of eqs 5.26-5.29."""
     return R.commanded_heading(altitude, latitude, gnc[C.G_TARGET_INCLINATION], gnc[C.G_H_PULL_UP],
@@ -61,7 +63,7 @@ def heading_reference(altitude, latitude, gnc, equatorial_surface_speed):
                                equatorial_surface_speed)
 
 
-@njit(cache=True)
+@kernel
 def phase_for(previous_phase, altitude, gnc, inertial_speed):
     """Latched phase: ascent below the pull-up altitude, pull-up to cut-off, then coast (thesis Fig 6.9).
 
@@ -94,9 +96,10 @@ class Evaluation(NamedTuple):
     u_b: np.ndarray
     c_a: np.ndarray  # (layout.C_SIZE) commands between stages
     c_b: np.ndarray
+    solve: SolveScratch  # the INDI solve of the surface / RCS stage
 
 
-W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_SIZE = range(5)
+W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
 
 
 @njit(cache=True)
@@ -104,10 +107,10 @@ def new_evaluation():
     """A fresh :class:`Evaluation` scratch."""
     return Evaluation(np.zeros(M.E_SIZE), np.zeros(M.L_SIZE), np.zeros(FS_SIZE), V.new_aero_point_kernel(),
                       np.zeros((W_SIZE, 3)), np.zeros(M.U_SIZE), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
-                      np.zeros(C.C_SIZE))
+                      np.zeros(C.C_SIZE), new_solve_scratch())
 
 
-@njit(cache=True)
+@kernel
 def evaluate_flight_state(t, x, params, ev):
     """Flight state of the instant into ev.fs."""
     angle = params[M.P_EARTH_ANGLE_AT_T0] + params[M.P_OMEGA_EARTH] * t
@@ -115,7 +118,7 @@ def evaluate_flight_state(t, x, params, ev):
                         x[M.X_QUAT:M.X_QUAT + 4], angle, params[M.P_OMEGA_EARTH], ev.fs)
 
 
-@njit(cache=True)
+@kernel
 def evaluate_model(t, x, u, params, veh, ev):
     """Environment, loads and flight state at (t, x, u) into ev (the model evaluation each stage reads)."""
     M.environment_kernel(x, params, ev.env)
@@ -123,13 +126,13 @@ def evaluate_model(t, x, u, params, veh, ev):
     evaluate_flight_state(t, x, params, ev)
 
 
-@njit(cache=True)
+@kernel
 def _only_engine_canard_changed(u_old, u_new):
     return (u_old[M.U_ELEVON_LEFT] == u_new[M.U_ELEVON_LEFT] and u_old[M.U_ELEVON_RIGHT] == u_new[M.U_ELEVON_RIGHT]
             and u_old[M.U_RUDDER] == u_new[M.U_RUDDER])
 
 
-@njit(cache=True)
+@kernel
 def reevaluate_model(t, x, u_old, u_new, params, veh, ev):
     """ev evaluated at (t, x, u_old) -> at (t, x, u_new): only the canard, engine, thrust-vector and RCS terms
     when the elevons and rudder are unchanged (the throttle and trim stages), else a full evaluation."""
@@ -139,7 +142,7 @@ def reevaluate_model(t, x, u_old, u_new, params, veh, ev):
         evaluate_model(t, x, u_new, params, veh, ev)
 
 
-@njit(cache=True)
+@kernel
 def _local_axes(x):
     """Unit radial, east and north vectors in I at x (spherical Earth), as 9 floats (np.cross's arithmetic)."""
     r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
@@ -161,7 +164,7 @@ def _local_axes(x):
     return rn0, rn1, rn2, e0, e1, e2, n0, n1, n2
 
 
-@njit(cache=True)
+@kernel
 def trajectory_forces(x, env, loads, fs):
     """(F_V, F_gamma up, F_chi right) of all forces in TG, and the lift-like and side-like
     non-gravitational forces of the aerodynamic frame at zero bank (for the bank law)."""
@@ -202,12 +205,12 @@ def trajectory_forces(x, env, loads, fs):
     return f_v, f_gamma, f_chi, -fa2, fa1, gravity
 
 
-@njit(cache=True)
+@kernel
 def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_throttle` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     env, loads, fs = ev.env, ev.loads, ev.fs
-    u_out[:] = u_in
-    cmd_out[:] = cmd_in
+    copy_into(u_out, u_in)
+    copy_into(cmd_out, cmd_in)
     cmd_out[C.C_PHASE] = phase
     if phase == C.PHASE_COAST:
         u_out[M.U_EQUIVALENCE_RATIO] = 0.0
@@ -238,19 +241,19 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
     cmd_out[C.C_NU_V] = nu_v
 
 
-@njit(cache=True)
+@kernel
 def stage_throttle(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Equivalence ratio (eqs 6.9-6.10/6.11, 6.19a-6.22a); engine off in the coast."""
     evaluate_model(t, x, u_in, params, veh, ev)
     stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@njit(cache=True)
+@kernel
 def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_trim` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     loads = ev.loads
-    u_out[:] = u_in
-    cmd_out[:] = cmd_in
+    copy_into(u_out, u_in)
+    copy_into(cmd_out, cmd_in)
     cmd_out[C.C_ELEVON_TRIM] = 0.0
     if phase == C.PHASE_COAST:
         return
@@ -296,7 +299,7 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
                                                     gnc[C.G_TVC_LIMIT])
 
 
-@njit(cache=True)
+@kernel
 def robust_elevon_trim(moment, loads, u_in, params, gnc, veh, point):
     """(elevon share of the trim moment [N m], its elevon deflection [rad]) of robust law 6 (trim.allocated_...).
 
@@ -324,19 +327,19 @@ def robust_elevon_trim(moment, loads, u_in, params, gnc, veh, point):
     return m_elevon, m_elevon / (qdyn * s_ref * c_ref * cm_delta)
 
 
-@njit(cache=True)
+@kernel
 def stage_trim(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Canard (M <= 0.9, eqs 6.35-6.38) or thrust-vector (eqs 6.39-6.42) trim of the natural pitch moment."""
     evaluate_model(t, x, u_in, params, veh, ev)
     stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@njit(cache=True)
+@kernel
 def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_attitude_guidance` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     env, loads, fs = ev.env, ev.loads, ev.fs
-    u_out[:] = u_in
-    cmd_out[:] = cmd_in
+    copy_into(u_out, u_in)
+    copy_into(cmd_out, cmd_in)
     altitude, speed = fs[FS_ALTITUDE], fs[FS_GROUND_SPEED]
     gamma, chi, lat = fs[FS_FLIGHT_PATH_ANGLE], fs[FS_HEADING], fs[FS_LATITUDE]
     mass = x[M.X_MASS]
@@ -422,7 +425,7 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
                                                         gnc[C.G_BANK_ERROR_MAX])
 
 
-@njit(cache=True)
+@kernel
 def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point):
     """Robust laws 3 (alpha reference limiter) and 4 (thrust-vector saturation hedge) of gnc.robust.
 
@@ -433,7 +436,7 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point)
     return _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point)
 
 
-@njit(cache=True)
+@kernel
 def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
     """Robust law 4 (robust.saturation_hedged_alpha) on the instant's loads; ``point`` at (Mach, alpha)."""
     eps = u_in[M.U_THRUST_ELEVATION]
@@ -450,21 +453,21 @@ def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
     return cmd
 
 
-@njit(cache=True)
+@kernel
 def alpha_change_blocked(direction, loads, u_in, params, gnc, veh, point):
     """True when robust law 4 holds an alpha change of sign ``direction`` (pitch trim authority spent)."""
     alpha = loads[M.L_ALPHA]
     return _saturation_hedge(alpha, alpha + direction * C.DEG, loads, u_in, params, gnc, veh, point) == alpha
 
 
-@njit(cache=True)
+@kernel
 def stage_attitude_guidance(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Commanded alpha (INDI, eq 6.21b; or the pull-up reference), bank (NDI, eq 6.48) and sideslip (0)."""
     evaluate_model(t, x, u_in, params, veh, ev)
     stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@njit(cache=True)
+@kernel
 def vertical_frame_rate_in_body(x, fs, params, out):
     """Rotation rate of the local vertical frame w.r.t. inertial space, in body axes (Earth rate + transport rate)."""
     lat = fs[FS_LATITUDE]
@@ -484,15 +487,14 @@ def vertical_frame_rate_in_body(x, fs, params, out):
     out[0] = c00 * wi0 + c10 * wi1 + c20 * wi2
     out[1] = c01 * wi0 + c11 * wi1 + c21 * wi2
     out[2] = c02 * wi0 + c12 * wi1 + c22 * wi2
-    return out
 
 
-@njit(cache=True)
+@kernel
 def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_rates` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     loads, fs = ev.loads, ev.fs
-    u_out[:] = u_in
-    cmd_out[:] = cmd_in
+    copy_into(u_out, u_in)
+    copy_into(cmd_out, cmd_in)
     if phase == C.PHASE_ASCENT:
         kb, ka, ks = gnc[C.G_K_BANK_1], gnc[C.G_K_ALPHA_1], gnc[C.G_K_BETA_1]
     else:
@@ -503,27 +505,29 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd
     nu_bank = kb * wrap_angle(cmd_in[C.C_BANK_CMD] - bank)
     nu_alpha = ka * (cmd_in[C.C_ALPHA_CMD] - alpha)
     nu_beta = ks * (cmd_in[C.C_BETA_CMD] - beta)
-    rates = body_rate_command(nu_bank, nu_alpha, nu_beta, alpha, beta, bank, fs[FS_FLIGHT_PATH_ANGLE],
-                              cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0],
-                              vertical_frame_rate_in_body(x, fs, params, ev.vectors[W_FRAME_RATE]))
-    cmd_out[C.C_P_CMD] = rates[0]
-    cmd_out[C.C_Q_CMD] = rates[1]
-    cmd_out[C.C_R_CMD] = rates[2]
+    frame_rate = ev.vectors[W_FRAME_RATE]
+    vertical_frame_rate_in_body(x, fs, params, frame_rate)
+    p_cmd, q_cmd, r_cmd = body_rate_command_xyz(nu_bank, nu_alpha, nu_beta, alpha, beta, bank,
+                                                fs[FS_FLIGHT_PATH_ANGLE], cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0],
+                                                frame_rate)
+    cmd_out[C.C_P_CMD] = p_cmd
+    cmd_out[C.C_Q_CMD] = q_cmd
+    cmd_out[C.C_R_CMD] = r_cmd
 
 
-@njit(cache=True)
+@kernel
 def stage_rates(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Commanded body rates by NDI (eqs 6.23-6.27), gains of eq 6.50a in the ascent, 6.50b after."""
     evaluate_model(t, x, u_in, params, veh, ev)
     stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@njit(cache=True)
+@kernel
 def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_deflections` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     loads = ev.loads
-    u_out[:] = u_in
-    cmd_out[:] = cmd_in
+    copy_into(u_out, u_in)
+    copy_into(cmd_out, cmd_in)
     omega = x[M.X_RATE:M.X_RATE + 3]
     inertia, omegadot0, nu = ev.vectors[W_INERTIA], ev.vectors[W_OMEGADOT0], ev.vectors[W_NU]
     inertia[0], inertia[1], inertia[2] = loads[M.L_IXX], loads[M.L_IYY], loads[M.L_IZZ]
@@ -538,7 +542,9 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
     qdyn = loads[M.L_DYNAMIC_PRESSURE]
     s_ref, b_ref, c_ref = params[M.P_S_REF], params[M.P_B_REF], params[M.P_C_REF]
     if phase == C.PHASE_COAST:
-        du = indi_increment(rcs_effectiveness(qdyn, s_ref, b_ref, c_ref), inertia, nu, omegadot0)
+        du = ev.vectors[W_INCREMENT]
+        rcs_effectiveness(qdyn, s_ref, b_ref, c_ref, ev.solve.effectiveness)
+        indi_increment_into(inertia, nu, omegadot0, ev.solve, du)
         for k in range(3):
             u_out[M.U_RCS_X + k] = u_in[M.U_RCS_X + k] + du[k]
         if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # issue 12, robust law 5: surfaces back to neutral
@@ -547,7 +553,7 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
         return
     alpha = loads[M.L_ALPHA]
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]
-    eff = surface_effectiveness(
+    surface_effectiveness(
         qdyn, s_ref, b_ref, c_ref, loads[M.L_X_CG], alpha,
         V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCROLL_DDELTA, d_el),
         V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCROLL_DDELTA, d_er),
@@ -559,8 +565,9 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
         V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCD_DDELTA, d_el),
         V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCD_DDELTA, d_er),
         V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCL_DDELTA, d_el),
-        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCL_DDELTA, d_er))
-    du = indi_increment(eff, inertia, nu, omegadot0)
+        V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCL_DDELTA, d_er), ev.solve.effectiveness)
+    du = ev.vectors[W_INCREMENT]
+    indi_increment_into(inertia, nu, omegadot0, ev.solve, du)
     step = gnc[C.G_MAX_STEP]
     if phase == C.PHASE_PULL_UP:
         step = min(step, pull_up_max_step(step, qdyn, gnc[C.G_Q_LIMIT]))
@@ -571,14 +578,14 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
         u_out[M.U_RCS_X + k] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def stage_deflections(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     """Elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43); RCS coefficients in the coast (6.44-6.46)."""
     evaluate_model(t, x, u_in, params, veh, ev)
     stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@njit(cache=True)
+@kernel
 def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd):
     """The whole chain of one update instant (the fast path's call).
 

@@ -7,12 +7,13 @@ velocity, z down in the vertical plane, y to the right; F_V, F_gamma (positive u
 
 import math
 
-from numba import njit
+
+from ..jit import kernel
 
 from ..vehicle.heating import CHAPMAN_C_SI
 
 
-@njit(cache=True)
+@kernel
 def max_speed(density, dynamic_pressure_limit, heat_flux_limit, nose_radius):
     """Largest airspeed within the dynamic-pressure (eq 6.10) and heat-flux (eq 6.11) limits [m/s].
 
@@ -25,13 +26,13 @@ def max_speed(density, dynamic_pressure_limit, heat_flux_limit, nose_radius):
     return min(v_q, v_heat)
 
 
-@njit(cache=True)
+@kernel
 def velocity_virtual_control(speed, speed_max, gain, cap):
     """nu_V = K_V (V_max - V) (eq 6.9), at most ``cap`` (9.2 m/s^2 for the 1 g0 axial limit, section 6.2.1)."""
     return min(gain * (speed_max - speed), cap)
 
 
-@njit(cache=True)
+@kernel
 def trajectory_rates(f_v, f_gamma, f_chi, mass, speed, gamma, chi, radius, latitude, omega):
     """(dV/dt, dgamma/dt, dchi/dt) of the ground velocity over a rotating spherical Earth (eq 6.12, Mooij 1994).
 
@@ -50,7 +51,7 @@ def trajectory_rates(f_v, f_gamma, f_chi, mass, speed, gamma, chi, radius, latit
     return vdot, gdot, cdot
 
 
-@njit(cache=True)
+@kernel
 def throttle_indi(phi0, nu_v, vdot0, dct_dphi, dynamic_pressure, mass, elevation, alpha, phi_max):
     """Equivalence ratio by INDI, eqs 6.19a-6.22a, clamped to [0, phi_max].
 
@@ -64,7 +65,7 @@ def throttle_indi(phi0, nu_v, vdot0, dct_dphi, dynamic_pressure, mass, elevation
     return min(max(phi, 0.0), phi_max)
 
 
-@njit(cache=True)
+@kernel
 def alpha_indi(alpha, nu_gamma, gammadot0, cl_alpha, dynamic_pressure, s_ref, mass, speed, bank, alpha_min, alpha_max):
     """Commanded angle of attack by INDI, eqs 6.19b-6.22b: alpha + (nu_gamma - gammadot0) / (q S CL_alpha cos(bank) / (m V)).
 
@@ -78,7 +79,7 @@ def alpha_indi(alpha, nu_gamma, gammadot0, cl_alpha, dynamic_pressure, s_ref, ma
     return min(max(cmd, alpha_min), alpha_max)
 
 
-@njit(cache=True)
+@kernel
 def bank_ndi(lift, side, bank, mass, speed, gamma, chi, radius, latitude, gravity, nu_gamma, nu_chi, nu_gamma_weight):
     """Commanded bank angle by NDI (eqs 6.14-6.16 with the 0.01 weight of eq 6.48).
 
@@ -107,7 +108,7 @@ def bank_ndi(lift, side, bank, mass, speed, gamma, chi, radius, latitude, gravit
     return math.atan2(sign * horizontal, abs(vertical))
 
 
-@njit(cache=True)
+@kernel
 def wrap_angle(angle):
     """Angle wrapped to [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi

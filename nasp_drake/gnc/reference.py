@@ -85,6 +85,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..jit import kernel
+
 from ..environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from ..flight_state import ground_heading_for_inclination
 from ..mission import TARGET_INCLINATION_RAD, TARGET_SPEED_MS
@@ -104,7 +106,7 @@ EQUATORIAL_SURFACE_SPEED = OMEGA_EARTH * R_EARTH_MEAN
 # ---------------------------------------------------------------- kernels: Hermite spline (section 7.1.4)
 
 
-@njit(cache=True)
+@kernel
 def _secant(x, y, k):
     """Slope of the interval [x_k, x_k+1]; 0 for a zero-width interval (coincident nodes)."""
     width = x[k + 1] - x[k]
@@ -113,7 +115,7 @@ def _secant(x, y, k):
     return (y[k + 1] - y[k]) / width
 
 
-@njit(cache=True)
+@kernel
 def weighted_node_derivative(delta_left, delta_right):
     """Weighted node derivative of eqs 7.9-7.11 (typo of eqs 7.9/7.10 resolved: module docstring).
 
@@ -129,7 +131,7 @@ def weighted_node_derivative(delta_left, delta_right):
     return 0.5 * (smaller + 0.5 * (delta_left + delta_right))
 
 
-@njit(cache=True)
+@kernel
 def unweighted_node_derivative(delta_left, delta_right):
     """Unweighted node derivative of eq 7.12: the slope towards the lower neighbour.
 
@@ -143,7 +145,7 @@ def unweighted_node_derivative(delta_left, delta_right):
     return 0.0
 
 
-@njit(cache=True)
+@kernel
 def hermite_node_derivatives_kernel(x, y, unweighted_below, out):
     """Fill out[0:n] with the node derivatives dy/dx of eqs 7.9-7.12 for nodes (x, y).
 
@@ -180,7 +182,7 @@ def hermite_node_derivatives(x, y, unweighted_below):
     return out
 
 
-@njit(cache=True)
+@kernel
 def hermite_eval(x_nodes, y_nodes, d_nodes, x):
     """Cubic Hermite spline of eq 7.8 at x; holds the end values outside [x_0, x_n-1].
 
@@ -207,7 +209,7 @@ def hermite_eval(x_nodes, y_nodes, d_nodes, x):
     )
 
 
-@njit(cache=True)
+@kernel
 def hermite_eval_array(x_nodes, y_nodes, d_nodes, xs, out):
     """Fill out[:] with :func:`hermite_eval` at each of xs."""
     for j in range(xs.shape[0]):
@@ -217,7 +219,7 @@ def hermite_eval_array(x_nodes, y_nodes, d_nodes, xs, out):
 # ---------------------------------------------------------------- kernels: the two reference curves
 
 
-@njit(cache=True)
+@kernel
 def gamma_node_altitudes_kernel(fixed_altitudes, pull_up_altitude, out):
     """Fill out with the flight-path-angle node altitudes [m]: ``fixed_altitudes`` then the pull-up altitude."""
     m = fixed_altitudes.shape[0]
@@ -226,7 +228,7 @@ def gamma_node_altitudes_kernel(fixed_altitudes, pull_up_altitude, out):
     out[m] = pull_up_altitude
 
 
-@njit(cache=True)
+@kernel
 def alpha_node_altitudes_kernel(pull_up_altitude, middle_altitude, cutoff_altitude, out):
     """Fill out[0:3] with the angle-of-attack node altitudes [m]: pull-up, 60 km, engine cut-off."""
     out[0] = pull_up_altitude
@@ -234,25 +236,25 @@ def alpha_node_altitudes_kernel(pull_up_altitude, middle_altitude, cutoff_altitu
     out[2] = cutoff_altitude
 
 
-@njit(cache=True)
+@kernel
 def gamma_node_derivatives_kernel(altitude_nodes, gamma_nodes, out):
     """Fill out with d gamma / dh [rad/m] at the nodes: eqs 7.9-7.11, eq 7.12 below 5 deg."""
     hermite_node_derivatives_kernel(altitude_nodes, gamma_nodes, GAMMA_UNWEIGHTED_BELOW, out)
 
 
-@njit(cache=True)
+@kernel
 def alpha_node_derivatives_kernel(altitude_nodes, alpha_nodes, out):
     """Fill out with d alpha / dh [rad/m] at the nodes: weighted everywhere (eqs 7.9-7.11)."""
     hermite_node_derivatives_kernel(altitude_nodes, alpha_nodes, -math.inf, out)
 
 
-@njit(cache=True)
+@kernel
 def gamma_reference(altitude, altitude_nodes, gamma_nodes, gamma_derivatives):
     """Reference flight-path angle [rad] at ``altitude`` [m] (eq 7.8 over the Table 5.1 nodes)."""
     return hermite_eval(altitude_nodes, gamma_nodes, gamma_derivatives, altitude)
 
 
-@njit(cache=True)
+@kernel
 def alpha_reference(altitude, altitude_nodes, alpha_nodes, alpha_derivatives):
     """Reference angle of attack [rad] at ``altitude`` [m] (eq 7.8, pull-up to cut-off nodes)."""
     return hermite_eval(altitude_nodes, alpha_nodes, alpha_derivatives, altitude)
@@ -261,7 +263,7 @@ def alpha_reference(altitude, altitude_nodes, alpha_nodes, alpha_derivatives):
 # ---------------------------------------------------------------- kernels: heading (eqs 5.24-5.29)
 
 
-@njit(cache=True)
+@kernel
 def inclination_deviation(altitude, pull_up_altitude, initial_deviation, steepness, half_point):
     """Deviation Delta_i [rad] from the target inclination at ``altitude`` (eqs 5.26-5.28, corrected).
 
@@ -283,7 +285,7 @@ def inclination_deviation(altitude, pull_up_altitude, initial_deviation, steepne
     return falling / (rising + falling) * initial_deviation
 
 
-@njit(cache=True)
+@kernel
 def inertial_heading_for_inclination(inclination, latitude):
     """Inertial heading [rad] from north into ``inclination`` at ``latitude`` (eqs 5.24/5.29 corrected).
 
@@ -296,7 +298,7 @@ def inertial_heading_for_inclination(inclination, latitude):
     return math.asin(ratio)
 
 
-@njit(cache=True)
+@kernel
 def ground_heading_for_inclination_cos_i(inclination, latitude, inertial_speed, equatorial_surface_speed):
     """Ground-relative heading [rad] for ``inclination`` with the standard relation (eqs 5.24-5.25).
 
@@ -309,14 +311,14 @@ def ground_heading_for_inclination_cos_i(inclination, latitude, inertial_speed, 
     return ground_heading_for_inclination(complementary, latitude, inertial_speed, equatorial_surface_speed)
 
 
-@njit(cache=True)
+@kernel
 def commanded_inclination(altitude, target_inclination, pull_up_altitude, initial_deviation, steepness, half_point):
     """Commanded inclination i_target + Delta_i(h) [rad] (eq 5.29 argument)."""
     deviation = inclination_deviation(altitude, pull_up_altitude, initial_deviation, steepness, half_point)
     return target_inclination + deviation
 
 
-@njit(cache=True)
+@kernel
 def commanded_heading(
     altitude,
     latitude,

@@ -88,10 +88,11 @@ longitudinally; docs/control_robustness.md):
 
 import math
 
-from numba import njit
+
+from ..jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def hedged_flight_path_rate(gammadot0, surface_lift, mass, speed, bank):
     """gammadot0 less the contribution of the control surfaces' current lift [rad/s] (hedge 1).
 
@@ -101,7 +102,7 @@ def hedged_flight_path_rate(gammadot0, surface_lift, mass, speed, bank):
     return gammadot0 - surface_lift * math.cos(bank) / (mass * max(speed, 1e-6))
 
 
-@njit(cache=True)
+@kernel
 def q_scheduled_gain(gain, dynamic_pressure, q_ref, floor):
     """gain * clip(q / q_ref, floor, 1) (scheduling 2); the full gain when q_ref <= 0."""
     if q_ref <= 0.0:
@@ -109,13 +110,13 @@ def q_scheduled_gain(gain, dynamic_pressure, q_ref, floor):
     return gain * min(max(dynamic_pressure / q_ref, floor), 1.0)
 
 
-@njit(cache=True)
+@kernel
 def limited_alpha_command(alpha, alpha_target, max_error):
     """alpha + clip(alpha_target - alpha, -max_error, max_error) (reference limiter 3)."""
     return alpha + min(max(alpha_target - alpha, -max_error), max_error)
 
 
-@njit(cache=True)
+@kernel
 def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin, dcm_dalpha_sign, elevon,
                             elevon_spent):
     """Alpha command with the outer loop's anti-windup at thrust-vector saturation (hedge 4).
@@ -138,7 +139,7 @@ def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin
     return alpha_cmd
 
 
-@njit(cache=True)
+@kernel
 def natural_pitch_moment_slope(cm_plus, cm_minus, delta_alpha, cl_alpha, alpha, x_cg, c_ref):
     """d(M_y / (q S))/d alpha [m/rad] of the basic airframe about the c.g., lift transfer included.
 
@@ -149,32 +150,32 @@ def natural_pitch_moment_slope(cm_plus, cm_minus, delta_alpha, cl_alpha, alpha, 
     return c_ref * (cm_plus - cm_minus) / (2.0 * delta_alpha) + x_cg * cl_alpha * math.cos(alpha)
 
 
-@njit(cache=True)
+@kernel
 def neutral_surface(deflection, max_step):
     """Deflection one update closer to zero, by at most ``max_step`` (robust law 5)."""
     return deflection - min(max(deflection, -max_step), max_step)
 
 
-@njit(cache=True)
+@kernel
 def pull_up_allowed(inertial_speed, speed_min):
     """True when the inertial speed [m/s] has reached the minimum pull-up speed (robust law 7)."""
     return inertial_speed >= speed_min
 
 
-@njit(cache=True)
+@kernel
 def hedged_side_force(side, surface_side_force):
     """The side-like force less that of the control surfaces' current deflections [N] (robust law 8)."""
     return side - surface_side_force
 
 
-@njit(cache=True)
+@kernel
 def limited_bank_command(bank, bank_target, bank_limit, max_error):
     """Bank command within +-bank_limit and at most ``max_error`` from the current bank (robust law 9)."""
     target = min(max(bank_target, -bank_limit), bank_limit)
     return bank + min(max(target - bank, -max_error), max_error)
 
 
-@njit(cache=True)
+@kernel
 def near_latitude_vertex(inclination, latitude, max_sensitivity):
     """True where the reference heading for ``inclination`` is ill-conditioned in latitude (robust law 10).
 
@@ -187,7 +188,7 @@ def near_latitude_vertex(inclination, latitude, max_sensitivity):
     return abs(math.tan(latitude)) * ratio / math.sqrt(1.0 - ratio * ratio) > max_sensitivity
 
 
-@njit(cache=True)
+@kernel
 def ground_heading_on_branch(inclination, latitude, southbound, inertial_speed, equatorial_surface_speed):
     """Reference ground heading for ``inclination`` on the branch the vehicle flies (robust law 11).
 
@@ -206,7 +207,7 @@ def ground_heading_on_branch(inclination, latitude, southbound, inertial_speed, 
     return math.atan2(east, north)
 
 
-@njit(cache=True)
+@kernel
 def lift_bank_limit(bank, lift, lift_slope, alpha, alpha_allowed, bank_limit):
     """Largest bank [rad] at which the current vertical lift can still be held (robust law 12).
 

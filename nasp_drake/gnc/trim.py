@@ -2,10 +2,11 @@
 
 import math
 
-from numba import njit
+
+from ..jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def trim_increment(pitch_acceleration0, pitch_inertia, pitch_effectiveness):
     """Delta u = I_yy (dM_y/du)^-1 (0 - qdot0) (eqs 6.35, 6.40): cancel the natural pitch acceleration.
 
@@ -16,7 +17,7 @@ def trim_increment(pitch_acceleration0, pitch_inertia, pitch_effectiveness):
     return -pitch_inertia * pitch_acceleration0 / pitch_effectiveness
 
 
-@njit(cache=True)
+@kernel
 def tvc_pitch_effectiveness(thrust, elevation, x_cg, cot_aft_of_mrc):
     """dM_y/d eps of the thrust moment (exact form of the linearised eq 6.39): (x_cg - x_cot) T cos(eps).
 
@@ -26,7 +27,7 @@ def tvc_pitch_effectiveness(thrust, elevation, x_cg, cot_aft_of_mrc):
     return (x_cg - cot_aft_of_mrc) * thrust * math.cos(elevation)
 
 
-@njit(cache=True)
+@kernel
 def allocated_elevon_trim_moment(moment, thrust, thrust_arm, dynamic_pressure, s_ref, c_ref, elevon_cm_delta,
                                  elevon_drag_k, elevon_trim_max):
     """Share of a trim moment [N m] given to the elevons, the rest to the thrust vector (robust law 6, issue 12).

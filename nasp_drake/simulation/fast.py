@@ -21,6 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
+from ..jit import copy_into, copy_into_row, kernel
+
 from .. import budget as B
 from ..gnc import layout as C
 from ..gnc.chain import gnc_update, new_evaluation, phase_for
@@ -59,14 +61,14 @@ def new_step_scratch():
                        V.new_aero_point_kernel(), np.zeros((4, B.B_SIZE)))
 
 
-@njit(cache=True)
+@kernel
 def state_derivative(x, u, params, veh, env, point, loads, out):
     """f(x, u): environment kernel at x, then the plant derivative (the Diagram's order)."""
     M.environment_kernel(x, params, env)
     M.plant_derivatives(x, u, env, params, veh, point, loads, out)
 
 
-@njit(cache=True)
+@kernel
 def rk4_step(x, u, dt, params, veh, work, x_new, budget):
     """One classical RK4 step of the plant with the actuators u held (work: a StepScratch); the delta-V
     budget integrals ``budget`` (budget.B_*) advance with the same stages and weights."""
@@ -98,22 +100,26 @@ def rk4_step(x, u, dt, params, veh, work, x_new, budget):
 def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log_every):
     """Propagate with constant actuators; returns (code, steps, final state, log[t, x...]) (log every N steps)."""
     x = x0.copy()
-    x_new = np.empty_like(x)
-    work = new_step_scratch()
-    env = np.empty(M.E_SIZE)
-    loads = np.empty(M.L_SIZE)
-    point = V.new_aero_point_kernel()
-    budget = np.zeros(B.B_SIZE)  # integrated along, not returned: the plant checks have no budget
     n_log = n_steps // log_every + 2
     log = np.empty((n_log, OPEN_LOOP_LOG_SIZE))
+    code, steps, k_log = _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every,
+                                          new_step_scratch(), np.empty_like(x), np.empty(M.E_SIZE),
+                                          np.empty(M.L_SIZE), V.new_aero_point_kernel(), np.zeros(B.B_SIZE), log)
+    return code, steps, x, log[:k_log]
+
+
+@kernel
+def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every, work, x_new, env, loads, point,
+                     budget, log):
+    """The loop of :func:`propagate_open_loop` on its scratch (x advanced in place); (code, steps, log rows)."""
     log[0, LOG_T] = 0.0
-    log[0, LOG_X:LOG_U] = x
+    copy_into_row(log, 0, LOG_X, x)
     k_log = 1
     code = RUNNING
     steps = 0
     for i in range(n_steps):
-        rk4_step(x, u, dt, params, veh, work, x_new, budget)
-        x[:] = x_new
+        rk4_step(x, u, dt, params, veh, work, x_new, budget)  # budget: integrated along, not returned
+        copy_into(x, x_new)
         steps += 1
         t = steps * dt
         M.environment_kernel(x, params, env)
@@ -121,11 +127,11 @@ def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log
         code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
         if code != RUNNING or steps % log_every == 0:
             log[k_log, LOG_T] = t
-            log[k_log, LOG_X:LOG_U] = x
+            copy_into_row(log, k_log, LOG_X, x)
             k_log += 1
         if code != RUNNING:
             break
-    return code, steps, x, log[:k_log]
+    return code, steps, k_log
 
 
 @njit(cache=True)
@@ -140,23 +146,34 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     Evaluation reuse: without actuator bias the post-step evaluation (environment, loads and table
     point at the new state and the held commands, needed for the termination check) is the first
     evaluation of the next G&C instant, which then only adds the flight state.
+
+    This function allocates the run's arrays (state, commands, log, scratch); the steps run in
+    :func:`closed_loop_steps`, compiled without reference counting (nasp_drake.jit).
     """
     x = x0.copy()
     u = u0.copy()
-    u_applied = u + actuator_bias
+    log = np.empty((n_steps // log_every + 2, LOG_SIZE))
+    maxima = np.zeros(MAX_SIZE)
+    budget = np.zeros(B.B_SIZE)
+    code, steps, phase, k_log = closed_loop_steps(
+        x, u, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every, actuator_bias,
+        u + actuator_bias, np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
+        np.zeros(C.C_SIZE), log, maxima, budget)
+    return code, steps, x, u, phase, maxima, log[:k_log], budget
+
+
+@kernel
+def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
+                      actuator_bias, u_applied, u_new, x_new, work, ev, cmd, log, maxima, budget):
+    """The loop of :func:`simulate_closed_loop` on its arrays (x, u, log, maxima, budget written in place).
+
+    Returns (termination code, steps, phase, log rows written).
+    """
     unbiased = True
     for k in range(actuator_bias.shape[0]):
         if actuator_bias[k] != 0.0:
             unbiased = False
-    u_new = np.empty_like(u)
-    x_new = np.empty_like(x)
-    work = new_step_scratch()
-    ev = new_evaluation()
     env, loads, point = ev.env, ev.loads, ev.point
-    cmd = np.zeros(C.C_SIZE)
-    log = np.empty((n_steps // log_every + 2, LOG_SIZE))
-    maxima = np.zeros(MAX_SIZE)
-    budget = np.zeros(B.B_SIZE)
     phase = C.PHASE_ASCENT
     code = RUNNING
     steps = 0
@@ -171,14 +188,14 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
             phase = phase_for(phase, env[M.E_ALTITUDE], gnc, math.sqrt(x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2
                                                                       + x[M.X_VELOCITY + 2] ** 2))
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
-            u[:] = u_new
+            copy_into(u, u_new)
             for k in range(u.shape[0]):
                 u_applied[k] = u[k] + actuator_bias[k]
         if i == 0:
             _log_row(log, k_log, t, x, u, cmd, budget)
             k_log += 1
         rk4_step(x, u_applied, dt, params, veh, work, x_new, budget)
-        x[:] = x_new
+        copy_into(x, x_new)
         steps += 1
         t = steps * dt
         M.environment_kernel(x, params, env)
@@ -192,13 +209,13 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
             k_log += 1
         if code != RUNNING:
             break
-    return code, steps, x, u, phase, maxima, log[:k_log], budget
+    return code, steps, phase, k_log
 
 
-@njit(cache=True)
+@kernel
 def _log_row(log, k, t, x, u, cmd, budget):
     log[k, LOG_T] = t
-    log[k, LOG_X:LOG_U] = x
-    log[k, LOG_U:LOG_CMD] = u
-    log[k, LOG_CMD:LOG_BUDGET] = cmd
-    log[k, LOG_BUDGET:LOG_SIZE] = budget
+    copy_into_row(log, k, LOG_X, x)
+    copy_into_row(log, k, LOG_U, u)
+    copy_into_row(log, k, LOG_CMD, cmd)
+    copy_into_row(log, k, LOG_BUDGET, budget)

@@ -3,7 +3,8 @@
 import math
 
 import numpy as np
-from numba import njit
+
+from ..jit import kernel
 
 from ..mission import MISSION
 from ..vehicle import model as M
@@ -65,7 +66,7 @@ def termination_limits(altitude_min_m=_TABLE_5_11.altitude_min_m, altitude_max_m
     return limits
 
 
-@njit(cache=True)
+@kernel
 def termination_code(time, state, altitude, alpha, limits):
     """First condition of Table 5.11 met after a step (RUNNING if none); time counts from launch."""
     for k in range(state.shape[0]):

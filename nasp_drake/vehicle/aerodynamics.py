@@ -23,8 +23,9 @@ side force is kept here (it is the same lever arm).
 """
 
 import numpy as np
-from numba import njit
 from numba.extending import register_jitable
+
+from ..jit import kernel
 
 from ..mission import CANARD_CUTOFF_MACH
 from .bundle import (B_CD, B_CL, B_CM, B_CM_Q, B_CN_BETA, B_CN_P, B_CN_R, B_CROLL_BETA, B_CROLL_P, B_CROLL_R,
@@ -62,7 +63,7 @@ def aero_table_ids(bank) -> np.ndarray:
     return table_ids(bank, AERO_TABLES, "aerodynamic tables")
 
 
-@njit(cache=True)
+@kernel
 def aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, p_hat, q_hat, r_hat):
     """Eq 4.21 without the canard terms into point.partial (PS_* = C_* order); locates the point first.
 
@@ -93,7 +94,7 @@ def aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon
     partial[C_YAW] = cyaw
 
 
-@njit(cache=True)
+@kernel
 def aero_total_coefficients(veh, point, mach, alpha, canard, loads):
     """Partial sums plus the canard terms (M <= 0.9) into loads[L_COEFF + C_*] (eq 4.21)."""
     partial = point.partial
@@ -111,7 +112,7 @@ def aero_total_coefficients(veh, point, mach, alpha, canard, loads):
     loads[L_COEFF_OFFSET + C_YAW] = partial[C_YAW]
 
 
-@njit(cache=True)
+@kernel
 def aero_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, canard, p_hat, q_hat, r_hat,
                       out):
     """Total coefficients [CD, CY, CL, Cl, Cm, Cn] into out[0:6] (eq 4.21). Angles in rad; p_hat = p b / 2V etc."""
@@ -142,7 +143,7 @@ def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alph
     return f0, f1, f2, qs * b_ref * croll, qs * c_ref * cm - x_cg * f2, qs * b_ref * cn + x_cg * f1
 
 
-@njit(cache=True)
+@kernel
 def aero_forces_moments(coefficients, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg, force_B, moment_B):
     """Body-axis force [N] (eq 4.16 rotated by C_B_A) and moment about the c.g. [N m] (eqs 4.18-4.20)."""
     f0, f1, f2, m0, m1, m2 = aero_forces_moments_scalar(
@@ -152,7 +153,7 @@ def aero_forces_moments(coefficients, dynamic_pressure, alpha, beta, s_ref, b_re
     moment_B[0], moment_B[1], moment_B[2] = m0, m1, m2
 
 
-@njit(cache=True)
+@kernel
 def rcs_moments(rcs_coefficients, dynamic_pressure, s_ref, b_ref, c_ref, moment_B):
     """Reaction-control moments [N m] from moment coefficients (eq 6.47)."""
     qs = dynamic_pressure * s_ref

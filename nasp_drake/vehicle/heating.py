@@ -10,7 +10,8 @@ The axial load factor is the body-x component of the non-gravitational specific 
 """
 
 import numpy as np
-from numba import njit
+
+from ..jit import kernel
 
 from ..environment.earth import G0
 
@@ -18,19 +19,19 @@ from ..environment.earth import G0
 CHAPMAN_C_SI = 18.0 * 1.0e4 / 1.0e9
 
 
-@njit(cache=True)
+@kernel
 def dynamic_pressure(density, airspeed):
     """q = rho V^2 / 2 [Pa] (eq 4.17)."""
     return 0.5 * density * airspeed * airspeed
 
 
-@njit(cache=True)
+@kernel
 def stagnation_heat_flux(density, airspeed, nose_radius):
     """Laminar stagnation heat flux [W/m^2] (eq 4.25, c* = 18 in W/cm^2 km/s units)."""
     return CHAPMAN_C_SI / np.sqrt(nose_radius) * np.sqrt(density) * airspeed ** 3
 
 
-@njit(cache=True)
+@kernel
 def axial_load_factor(force_x_body_non_gravitational, mass):
     """Body-x specific force of aerodynamics and thrust [g0]."""
     return force_x_body_non_gravitational / (mass * G0)

@@ -26,8 +26,9 @@ rate relative to the rotating atmosphere, so a vehicle at rest on the ground fee
 
 import math
 
-from numba import njit
 from numba.extending import register_jitable
+
+from ..jit import kernel
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
@@ -65,7 +66,7 @@ assert L_COEFF == L_COEFF_OFFSET
 MIN_AIRSPEED = 1.0
 
 
-@njit(cache=True)
+@kernel
 def environment_kernel(state, params, out):
     """US76 atmosphere and J2 gravity at the vehicle (altitude above the mean sphere, thesis 4.1.1)."""
     x, y, z = state[X_POSITION], state[X_POSITION + 1], state[X_POSITION + 2]
@@ -97,7 +98,7 @@ def quaternion_matrix(q0, q1, q2, q3):
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-@njit(cache=True)
+@kernel
 def aero_point_loads(state, actuators, env, params, veh, point, out):
     """First half of :func:`vehicle_loads`: air data, mass properties, located table point, partial sums.
 
@@ -147,7 +148,7 @@ def aero_point_loads(state, actuators, env, params, veh, point, out):
     out[L_IZZ] = izz
 
 
-@njit(cache=True)
+@kernel
 def engine_canard_loads(state, actuators, params, veh, point, out):
     """Second half of :func:`vehicle_loads`: canard terms, forces and moments, thrust, RCS, axial load.
 
@@ -179,7 +180,7 @@ def engine_canard_loads(state, actuators, params, veh, point, out):
     out[L_MASS_FLOW] = mass_flow
 
 
-@njit(cache=True)
+@kernel
 def vehicle_loads(state, actuators, env, params, veh, point, out):
     """Aerodynamic, propulsive and RCS forces and moments and the flight loads (``L_*`` layout) into out.
 
@@ -189,7 +190,7 @@ def vehicle_loads(state, actuators, env, params, veh, point, out):
     engine_canard_loads(state, actuators, params, veh, point, out)
 
 
-@njit(cache=True)
+@kernel
 def rigid_body_derivatives(state, env, loads, out):
     """State derivative (eqs 3.28, 3.32, 4.23) from precomputed loads and environment (no temporaries)."""
     mass = state[X_MASS]
@@ -221,7 +222,7 @@ def rigid_body_derivatives(state, env, loads, out):
     out[X_MASS] = -loads[L_MASS_FLOW]
 
 
-@njit(cache=True)
+@kernel
 def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
     """Loads into ``loads``, then the 14-state derivative into ``out``."""
     vehicle_loads(state, actuators, env, params, veh, point, loads)

@@ -12,8 +12,9 @@ the c.g. x_cg aft of it, so r_cg->cot = [x_cg - cot_aft_of_mrc, 0, 0] and M = r 
 """
 
 import numpy as np
-from numba import njit
 from numba.extending import register_jitable
+
+from ..jit import kernel
 
 from ..environment.earth import G0
 from .bundle import EN_CT, engine_value, isp_value
@@ -27,7 +28,7 @@ def propulsion_table_ids(bank) -> np.ndarray:
     return table_ids(bank, PROPULSION_TABLES, "propulsion tables")
 
 
-@njit(cache=True)
+@kernel
 def engine_thrust_and_mass_flow(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """(thrust [N], fuel mass flow [kg/s]) from C_T and Isp of the vehicle bundle (eqs 4.22-4.23)."""
     ct = engine_value(veh, point, EN_CT, mach, dynamic_pressure, equivalence_ratio)
@@ -43,7 +44,7 @@ def engine_thrust_and_mass_flow(veh, point, mach, dynamic_pressure, equivalence_
 thrust_and_mass_flow = engine_thrust_and_mass_flow
 
 
-@njit(cache=True)
+@kernel
 def thrust_force_moment(thrust, elevation, x_cg, cot_aft_of_mrc, force_B, moment_B):
     """Body-axis thrust force [N] (C_B_P of eq 3.17) and its moment about the c.g. [N m] (eq 4.24)."""
     f0, f1, f2, m0, m1, m2 = thrust_force_moment_scalar(thrust, elevation, x_cg, cot_aft_of_mrc)

@@ -1,0 +1,48 @@
+"""The decorator of the hot-loop kernels: compiled without numba's reference counting.
+
+numba counts references to every array a compiled function touches: each array argument, each
+array taken out of a named tuple (the vehicle bundle holds 18) and each slice is increfed and
+decrefed around calls that LLVM does not inline. In the kernels of one RK4 step that is several
+hundred atomic counter updates (measured: 2.6 us of a 2.6 us ``vehicle_loads`` call was mostly
+``NRT_incref``/``NRT_decref``; the same table lookup took 437 ns with the counts and 157 ns
+without).
+
+A kernel decorated with :data:`kernel` is compiled with numba's runtime (NRT) disabled, which
+is sound because of two rules its body must keep:
+
+1. it allocates nothing (no ``np.empty``, ``copy``, array arithmetic, ``np.linalg``): numba
+   refuses to compile an allocation without the runtime, so a break of this rule is a compile
+   error, not a silent bug;
+2. it returns no array (scalars, tuples of scalars or nothing): an array handed back to a caller
+   compiled with the runtime would be decrefed there without the matching incref.
+   ``tests/test_code_hygiene.py`` checks the compiled signatures of every such kernel.
+
+The arrays it works on are owned by its caller (scratch allocated once per run by a function
+compiled with the runtime), so they outlive the call. Kernels that allocate (scratch factories,
+the simulators' set-up, array-returning conveniences) keep ``@njit(cache=True)``.
+
+``_nrt`` is numba's own (underscore) option of the CPU target; its name is kept in this one place.
+"""
+
+from numba import njit
+
+#: njit options of the hot kernels (see the module docstring)
+KERNEL_OPTIONS = {"cache": True, "_nrt": False}
+
+#: decorator: ``@kernel`` on a module-level function that allocates nothing and returns no array
+kernel = njit(**KERNEL_OPTIONS)
+
+
+@kernel
+def copy_into(dst, src):
+    """dst[:] = src for 1-D arrays of one length (an array-to-slice assignment needs the runtime: numba may copy
+    the source first in case the two overlap)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@kernel
+def copy_into_row(dst, row, offset, src):
+    """dst[row, offset:offset + len(src)] = src."""
+    for i in range(src.shape[0]):
+        dst[row, offset + i] = src[i]
