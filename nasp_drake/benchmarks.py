@@ -132,21 +132,11 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     out["fast_first_call_s"] = time.perf_counter() - t
     steps = int(round(first.time_s / scenario.dt_s))
     out["steps"] = steps
-    times, cpu = [], []
-    for k in range(repeats):
-        t, c = time.perf_counter(), time.process_time()
-        warm = evaluate(decision, scenario, vehicle)
-        times.append(time.perf_counter() - t)
-        cpu.append(time.process_time() - c)
-        say(f"  fast path run {k + 1}/{repeats}: {times[-1]:.3f} s ({warm.termination_reason}, {steps} steps)")
-    out["fast_s_per_ascent"] = min(times)
-    out["fast_us_per_step"] = min(times) / steps * 1e6
-    # CPU time of this (single-threaded) process: less sensitive than the wall clock to other jobs' load
-    out["fast_cpu_s_per_ascent"] = min(cpu)
-
-    x0 = scenario.initial_vector(decision)
-    say("plant floor: the example's RK4 steps and post-step evaluations at its flown states, no G&C ...")
+    # The fast path and its plant floor (the example's own RK4 steps and post-step evaluations replayed at the
+    # flown states and actuators, no G&C) are timed in alternation, so that a slow spell of a shared machine
+    # lands on both and their ratio holds; the minimum of the repeats is reported.
     from .simulation.fast import LOG_CMD, LOG_U, LOG_X, new_step_scratch, simulate_closed_loop
+    x0 = scenario.initial_vector(decision)
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
     flown = simulate_closed_loop(x0, np.zeros(M.U_SIZE), scenario.dt_s, steps, 1, params,
                                  decision.gnc(scenario.settings), vehicle.bundle, scenario.limits(), 1,
@@ -156,23 +146,32 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     replay_args = (states, actuators, scenario.dt_s, params, vehicle.bundle, scenario.limits(), new_step_scratch(),
                    np.empty(M.X_SIZE), np.empty(M.E_SIZE), np.empty(M.L_SIZE), V.new_aero_point(), np.zeros(B.B_SIZE))
     plant_replay(*replay_args)
-    plant, plant_cpu = [], []
-    for _ in range(repeats):
+    scale = steps / states.shape[0]
+    times, cpu, plant, plant_cpu = [], [], [], []
+    for k in range(repeats):
+        t, c = time.perf_counter(), time.process_time()
+        warm = evaluate(decision, scenario, vehicle)
+        times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
         t, c = time.perf_counter(), time.process_time()
         plant_replay(*replay_args)
-        plant.append(time.perf_counter() - t)
-        plant_cpu.append(time.process_time() - c)
-    scale = steps / states.shape[0]
-    out["plant_floor_s_per_ascent"] = min(plant) * scale
-    out["plant_floor_cpu_s_per_ascent"] = min(plant_cpu) * scale
+        plant.append((time.perf_counter() - t) * scale)
+        plant_cpu.append((time.process_time() - c) * scale)
+        say(f"  run {k + 1}/{repeats}: fast path {times[-1]:.3f} s ({warm.termination_reason}, {steps} steps), "
+            f"plant floor {plant[-1]:.3f} s")
+    out["fast_s_per_ascent"] = min(times)
+    out["fast_us_per_step"] = min(times) / steps * 1e6
+    # CPU time of this (single-threaded) process: less sensitive than the wall clock to other jobs' load
+    out["fast_cpu_s_per_ascent"] = min(cpu)
+    out["plant_floor_s_per_ascent"] = min(plant)
+    out["plant_floor_cpu_s_per_ascent"] = min(plant_cpu)
     out["fast_over_plant_floor"] = out["fast_s_per_ascent"] / out["plant_floor_s_per_ascent"]
     out["fast_over_plant_floor_cpu"] = out["fast_cpu_s_per_ascent"] / out["plant_floor_cpu_s_per_ascent"]
-    say(f"  plant floor {out['plant_floor_s_per_ascent']:.3f} s per ascent; fast path / plant floor = "
-        f"{out['fast_over_plant_floor']:.2f} (the G&C chain's share: "
+    say(f"  fast path {out['fast_s_per_ascent']:.3f} s, plant floor {out['plant_floor_s_per_ascent']:.3f} s per "
+        f"ascent: fast / plant floor = {out['fast_over_plant_floor']:.2f} (the G&C chain's share of a step: "
         f"{1.0 - 1.0 / out['fast_over_plant_floor']:.0%})")
 
     say("floor: bare RK4 loop with the step's fused lookups ...")
-    x0 = scenario.initial_vector(decision)
     point = V.new_aero_point()
     bare_rk4_with_lookups(x0.copy(), 10, 0.1, vehicle.bundle, point)
     bare, bare_cpu = [], []

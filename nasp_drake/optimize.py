@@ -333,7 +333,7 @@ def target_raan_from_mock_run(scenario, table_dir, decision_file=None) -> float:
         which = str(decision_file)
     result = evaluate(decision, dataclasses.replace(scenario, launch_time_s=0.0), load_vehicle(Path(table_dir)))
     if result.failed or result.termination_reason != "target_altitude_reached":
-        altitude_km = (float(np.linalg.norm(result.final_state[0:3])) - 6371.0e3) / 1e3
+        altitude_km = result.final_altitude_m / 1e3
         raise OptimizeError(
             f"the mock run that sets the target RAAN (t0 = 0, {which}, heading guidance) does not reach "
             f"orbit: it ends on {result.termination_reason} at {result.time_s:.1f} s, {altitude_km:.1f} km"
@@ -360,7 +360,7 @@ def _population_table(problem, pop) -> pd.DataFrame:
                    failed=(bool(r.failed) if r is not None else True),
                    failure_reason=(r.failure_reason if r is not None else "invalid_decision"),
                    payload_kg=(r.payload_kg if r is not None else 0.0),
-                   final_altitude_m=(float(np.linalg.norm(r.final_state[0:3])) - 6371e3 if r is not None else float("nan")),
+                   final_altitude_m=(r.final_altitude_m if r is not None else float("nan")),
                    max_dynamic_pressure_pa=(r.max_dynamic_pressure_pa if r is not None else float("nan")),
                    max_heat_flux_wm2=(r.max_heat_flux_wm2 if r is not None else float("nan")),
                    max_axial_acceleration_g0=(r.max_axial_acceleration_g0 if r is not None else float("nan")))

@@ -48,9 +48,11 @@ DEFAULT_DURATION_S = {"coast": 1000.0, "open-loop": 120.0}  # ascents: Table 5.1
 
 def _final(state) -> dict:
     from .orbit import cartesian_to_kepler_array
+    from .vehicle import model as M
 
     state = np.asarray(state, dtype=float)
-    kep = cartesian_to_kepler_array(np.ascontiguousarray(state[0:3]), np.ascontiguousarray(state[3:6]))
+    kep = cartesian_to_kepler_array(np.ascontiguousarray(state[M.X_POSITION:M.X_POSITION + 3]),
+                                    np.ascontiguousarray(state[M.X_VELOCITY:M.X_VELOCITY + 3]))
     return {"final_state": dict(zip(STATE_NAMES, map(float, state))),
             "kepler": dict(zip(KEPLER_NAMES, map(float, kep)))}
 

@@ -107,6 +107,12 @@ class AscentResult:
     #: delta-V budget of the flight (nasp_drake.budget.budget_summary: terms, totals, closure) [m/s]
     delta_v_budget: dict = field(default_factory=dict)
 
+    @property
+    def final_altitude_m(self) -> float:
+        """Altitude of the final state above the mean sphere [m] (the environment's altitude)."""
+        from ..environment.earth import R_EARTH_MEAN
+        return float(np.linalg.norm(self.final_state[M.X_POSITION:M.X_POSITION + 3])) - R_EARTH_MEAN
+
     def summary(self) -> dict:
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("trajectory", "final_state")}
         out["final_state"] = [float(v) for v in self.final_state]
@@ -124,7 +130,7 @@ def budget_of(x0, x, integrals, obj) -> dict:
 def _result(decision, scenario, code, steps, x, maxima, trajectory=None, budget=None, x0=None) -> AscentResult:
     # the Table 8.6 limits are the ones the guidance enforces (settings), so objective and guidance agree
     limits = (scenario.settings.dynamic_pressure_limit, scenario.settings.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
-    obj = ascent_objectives(x[0:3], x[3:6], x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
+    obj = ascent_objectives(x[M.X_POSITION:M.X_POSITION + 3], x[M.X_VELOCITY:M.X_VELOCITY + 3], x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
                             take_off_mass=scenario.take_off_mass_kg, empty_mass=scenario.empty_mass_kg,
                             maxima=(float(maxima[0]), float(maxima[1]), float(maxima[2])), limits=limits,
                             rule=scenario.failure_rule)
