@@ -62,8 +62,9 @@ import pandas as pd
 from .vehicle.tables import DEFAULT_TABLE_DIR
 
 THESIS_LAUNCH_TIMES = (0, 600, -600, 1200, -1200, 1800, -1800, 3600, -3600, 7200, -7200)
-#: seconds per ascent on one core (the 4000 s scenario on this project's machine), for the plan line
-SECONDS_PER_ASCENT = 1.7
+#: seconds per ascent on one core (a whole ascent to orbit on this project's 2-core machine, 0.2-0.4 s measured by
+#: nasp_drake.benchmarks after issue 11; failures end sooner), for the plan line
+SECONDS_PER_ASCENT = 0.3
 #: |t0| beyond a day is no launch window (the Earth's orientation repeats after a sidereal day)
 MAX_LAUNCH_TIME_S = 86400.0
 #: exit status of a run stopped by Ctrl-C (the shell's 128 + SIGINT)
