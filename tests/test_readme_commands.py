@@ -213,8 +213,9 @@ def test_lateral_and_coast_as_written(tmp_path):
 def test_benchmarks_command_with_a_small_batch(tmp_path):
     proc = _run(BENCHMARKS, tmp_path, ["--batch", "8", "--skip-drake"])
     out = proc.stdout
-    assert "fast path run 1/" in out and "(target_altitude_reached" in out  # the example reaches orbit
+    assert "run 1/3: fast path" in out and "(target_altitude_reached" in out  # the example reaches orbit
     assert "fast path, s per ascent (min)" in out and "floor (bare RK4 + fused lookups)" in out
+    assert "plant floor (RK4 + post-step, no G&C)" in out and "fast / plant floor = " in out
     assert "batch of 8, ascents per s" in out and "Drake path, s per ascent                     skipped" in out
 
 
