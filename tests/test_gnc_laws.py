@@ -125,6 +125,37 @@ def test_indi_increment_on_a_linear_moment_model():
     assert np.allclose(achieved[1:], nu[1:], atol=1e-12)
 
 
+def test_indi_increment_is_numpys_solve_bit_for_bit():
+    """The allocation-free increment calls the LAPACK routine np.linalg.solve calls, on the same column-major
+    input: the same bits (and pinv's in the singular case)."""
+    from numba import njit
+
+    @njit
+    def numpy_increment(eff, inertia, nu, omegadot0, singular):  # the arithmetic before issue 11
+        b = np.empty((3, 3))
+        for i in range(3):
+            for j in range(3):
+                b[i, j] = eff[i, j] / inertia[i]
+        if singular:
+            return np.linalg.pinv(b, rcond=1e-9) @ (nu - omegadot0)
+        return np.linalg.solve(b, nu - omegadot0)
+
+    rng = np.random.default_rng(11)
+    inertia = np.array([1.1e6, 8.2e6, 8.5e6])
+    for _ in range(200):
+        eff = rng.normal(size=(3, 3)) * 10.0 ** rng.uniform(4, 8)
+        eff[2, 0:2] = 0.0 if rng.uniform() < 0.5 else eff[2, 0:2]  # the surface matrix's zero pattern, sometimes
+        nu, omegadot0 = rng.normal(size=3) * 0.05, rng.normal(size=3) * 0.05
+        solved = numpy_increment(eff, inertia, nu, omegadot0, False)
+        assert np.array_equal(indi_increment(eff, inertia, nu, omegadot0), solved)
+    eff[0, :] = 0.0  # singular: the least-squares branch
+    least_squares = numpy_increment(eff, inertia, nu, omegadot0, True)
+    assert np.array_equal(indi_increment(eff, inertia, nu, omegadot0), least_squares)
+    eff[1, 1] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        indi_increment(eff, inertia, nu, omegadot0)
+
+
 def test_deflection_limits():
     assert limit_command(0.0, 10 * DEG, 4 * DEG, -20 * DEG, 20 * DEG) == pytest.approx(4 * DEG)
     assert limit_command(18 * DEG, 30 * DEG, 4 * DEG, -20 * DEG, 20 * DEG) == pytest.approx(20 * DEG)

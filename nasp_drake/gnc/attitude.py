@@ -108,32 +108,37 @@ def indi_increment_into(inertia, nu, omegadot0, work, out):
     dM/du is ``work.effectiveness`` (a :class:`SolveScratch`). Where the effectiveness matrix is
     singular (an axis without control power, e.g. at a Mach number where a derivative table is
     flat) the minimum-norm least-squares increment is used, so the controllable axes are still
-    controlled; zeros when there is no effectiveness at all. Non-finite inputs raise, as
-    np.linalg.solve does.
+    controlled; zeros when there is no effectiveness at all. Non-finite inputs raise where
+    np.linalg.solve raised (ValueError here).
     """
     b, rhs, a_f = work.b, work.rhs, work.a_f
     scale = 0.0
-    finite = True
+    b_finite = True
     for i in range(3):
         for j in range(3):
             b[i, j] = work.effectiveness[i, j] / inertia[i]
             a_f[i + 3 * j] = b[i, j]
             scale = max(scale, abs(b[i, j]))
-            finite = finite and math.isfinite(b[i, j])
+            b_finite = b_finite and math.isfinite(b[i, j])
+    rhs_finite = True
     for i in range(3):
         rhs[i] = nu[i] - omegadot0[i]
-        finite = finite and math.isfinite(rhs[i])
+        rhs_finite = rhs_finite and math.isfinite(rhs[i])
+    # the cases in np.linalg.solve's / pinv's order: a non-finite matrix raises, a zero one gives zeros, a
+    # singular one the least-squares increment, a non-finite rate error raises before the LU solve
+    if not b_finite:
+        raise ValueError("indi_increment: the effectiveness matrix is not finite (inf or NaN)")
     det = (b[0, 0] * (b[1, 1] * b[2, 2] - b[1, 2] * b[2, 1]) - b[0, 1] * (b[1, 0] * b[2, 2] - b[1, 2] * b[2, 0])
            + b[0, 2] * (b[1, 0] * b[2, 1] - b[1, 1] * b[2, 0]))
     if scale == 0.0:
         for i in range(3):
             out[i] = 0.0
         return
-    if not finite:
-        raise ValueError("indi_increment: the effectiveness or the rate error is not finite (inf or NaN)")
     if abs(det) < 1e-9 * scale ** 3:
         _least_squares(b.ctypes, rhs.ctypes, out.ctypes)
         return
+    if not rhs_finite:
+        raise ValueError("indi_increment: the rate error nu - omegadot0 is not finite (inf or NaN)")
     work.info[0] = 0
     three = work.three.ctypes
     _dgesv(three, work.one.ctypes, a_f.ctypes, three, work.ipiv.ctypes, rhs.ctypes, three, work.info.ctypes)
