@@ -30,11 +30,11 @@ gets a directory ``t0_<t0>s/seed_<seed>/`` with:
   same individual the later name is written as ``{"same_as": "<first>"}``, never twice;
 - ``pareto.png``, ``convergence.png``, ``altitude_velocity.png``, ``kepler.png``.
 
-``--algorithm moead`` (default, as the thesis) evaluates one individual at a time;
-``--algorithm moead_gen`` is pygmo's generational MOEA/D, which hands each generation to the
-problem's ``batch_fitness`` (the fast path on all cores): same decomposition and operators, but
-the neighbourhood is updated once per generation instead of after each child, so the two do not
-give identical fronts for the same seed.
+``--algorithm moead_gen`` (default) is pygmo's generational MOEA/D, which hands each generation to
+the problem's ``batch_fitness`` (the fast path on all cores); ``--algorithm moead`` is the
+thesis's steady-state MOEA/D, which evaluates one individual at a time (one core). Same
+decomposition and operators, but moead_gen updates the neighbourhood once per generation instead
+of after each child, so the two do not give identical fronts for the same seed.
 
 ``--failure-rule strict`` (default) penalises every ascent that does not reach the target altitude
 or breaks a Table 8.6 limit by more than 2 %; ``--failure-rule thesis`` is eq 5.14 as the thesis
@@ -164,7 +164,7 @@ class RunConfig:
     population: int = 300
     generations: int = 500
     seeds: tuple = (100,)
-    algorithm: str = "moead"
+    algorithm: str = "moead_gen"  # each generation in one batch on all cores (issue 11); "moead": the thesis's
     lateral: bool = False
     launch_times: tuple = (0.0,)
     bounds: str = "table-8.9"
@@ -555,7 +555,8 @@ def _parse(argv):
                         help="time limit of each ascent [s] (thesis Table 5.11: 4000, the default)")
     parser.add_argument("--generations", type=int, help="number of generations (thesis: 500)")
     parser.add_argument("--seeds", type=int, nargs="+", help="seeds in [0, 2^32) (thesis: 100 200 300)")
-    parser.add_argument("--algorithm", choices=("moead", "moead_gen"), help="pygmo algorithm (default moead)")
+    parser.add_argument("--algorithm", choices=("moead", "moead_gen"), help="pygmo algorithm (default moead_gen: "
+                        "each generation as one batch on all cores; moead: the thesis's, one ascent at a time)")
     parser.add_argument("--lateral", action="store_true", default=None, help="optimise the lateral parameters too")
     parser.add_argument("--launch-time", type=float, nargs="+", dest="launch_times",
                         help=f"launch time(s) t0 [s] (thesis Table 8.10: {' '.join(map(str, THESIS_LAUNCH_TIMES))})")

@@ -61,6 +61,34 @@ def test_resume_extends_a_finished_run_and_equals_the_uninterrupted_run(tmp_path
     assert meta["config"]["generations"] == 2 and meta["finished_unix"] is not None
 
 
+def test_ctrl_c_in_a_batch_generation_leaves_a_resumable_checkpoint(tmp_path, tables, monkeypatch, capsys):
+    """The default moead_gen flies each generation as batches; a Ctrl-C inside one discards that generation."""
+    import os
+    import signal
+
+    import nasp_drake.problem as P
+    real, calls = P.evaluate_batch, []
+
+    def batch_then_press_ctrl_c(*a, **k):
+        calls.append(1)
+        if len(calls) == 3:  # the batch of generation 2 (1: the initial population, 2: generation 1)
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(*a, **k)
+
+    monkeypatch.setattr(P, "evaluate_batch", batch_then_press_ctrl_c)
+    code = main(["--out", str(tmp_path / "cut"), "--population", "8", "--generations", "2", "--tables", str(tables),
+                 "--duration", "60"])
+    err = capsys.readouterr().err
+    assert code == 130 and "keeps its checkpoint after generation 1" in err and "--resume" in err
+    assert not (tmp_path / "cut" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv").exists()
+    monkeypatch.setattr(P, "evaluate_batch", real)
+    assert main(["--resume", str(tmp_path / "cut"), "--quiet"]) == 0
+    assert run(tmp_path / "full", tables) == 0
+    pd.testing.assert_frame_equal(
+        pd.read_csv(tmp_path / "full" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv"),
+        pd.read_csv(tmp_path / "cut" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv"))
+
+
 def test_ctrl_c_stops_within_an_ascent_and_leaves_a_resumable_checkpoint(tmp_path, tables, monkeypatch, capsys):
     import os
     import signal
@@ -76,14 +104,14 @@ def test_ctrl_c_stops_within_an_ascent_and_leaves_a_resumable_checkpoint(tmp_pat
 
     monkeypatch.setattr(P, "evaluate", evaluate_then_press_ctrl_c)
     code = main(["--out", str(tmp_path / "cut"), "--population", "8", "--generations", "2", "--tables", str(tables),
-                 "--duration", "60"])
+                 "--duration", "60", "--algorithm", "moead"])  # one ascent at a time: the Ctrl-C lands in an ascent
     err = capsys.readouterr().err
     assert code == 130 and "keeps its checkpoint after generation 1" in err and "--resume" in err
     assert len(calls) <= 13  # stopped within one ascent of the Ctrl-C
     assert not (tmp_path / "cut" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv").exists()
     monkeypatch.setattr(P, "evaluate", real)
     assert main(["--resume", str(tmp_path / "cut"), "--quiet"]) == 0
-    assert run(tmp_path / "full", tables) == 0
+    assert run(tmp_path / "full", tables, "--algorithm", "moead") == 0
     pd.testing.assert_frame_equal(
         pd.read_csv(tmp_path / "full" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv"),
         pd.read_csv(tmp_path / "cut" / "t0_0s" / "seed_100" / "generations" / "gen_0002.csv"))

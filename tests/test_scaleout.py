@@ -163,7 +163,7 @@ def test_bad_scale_out_flags_get_a_one_line_error(tmp_path, tables, capsys):
                            (["--scheduler", "not an address"], "expected a Dask scheduler address"),
                            (["--scheduler", "local:1", "--algorithm", "moead_gen", "--chunk-size", "0"],
                             "--chunk-size must be at least 1"),
-                           (["--scheduler", "local:1", "--chunk-size", "4"], "moead_gen only")):
+                           (["--scheduler", "local:1", "--algorithm", "moead", "--chunk-size", "4"], "moead_gen only")):
         with pytest.raises(SystemExit) as exc:
             optimize.main(base + extra)
         assert exc.value.code == 2
