@@ -27,7 +27,7 @@ import numpy as np
 _SYSTEM_FILES = ("plant.py", "environment.py", "gnc.py", "budget.py")
 #: names of the compiled kernels the LeafSystems and the simulator call
 _KERNELS = ("plant_derivatives", "vehicle_loads", "environment_kernel", "budget_rates", "stage_throttle", "stage_trim",
-            "stage_attitude_guidance", "stage_rates", "stage_deflections", "phase_for", "termination_code")
+            "stage_attitude_guidance", "stage_attitude_control", "phase_for", "termination_code")
 
 
 def profile(duration_s=300.0, table_dir=None) -> dict:

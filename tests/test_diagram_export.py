@@ -15,7 +15,7 @@ def test_export_writes_the_ascent_graph(tmp_path):
     written = export(tmp_path / "out", tables)
     dot = (tmp_path / "out" / "nasp_ascent.dot").read_text()
     for name in ("vehicle_plant", "environment", "actuator_hold", "phase_manager", "throttle_guidance",
-                 "trim_control", "attitude_guidance", "rate_control", "surface_control"):
+                 "trim_control", "attitude_guidance", "attitude_control"):
         assert name in dot
     for port in ("actuators", "flight_condition", "commands_out", "environment"):
         assert port in dot

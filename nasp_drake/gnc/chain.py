@@ -1,12 +1,13 @@
-"""The G&C chain of one update instant, as five stage kernels (thesis Fig 7.5).
+"""The G&C chain of one update instant, as five stage laws (thesis Fig 7.5).
 
 Order within an instant: throttle (guidance, INDI) -> trim (canard or TVC, INDI) -> angle of
 attack and bank (guidance, INDI / NDI) -> body-rate commands (NDI) -> surface or RCS commands
 (INDI). Each stage reads the actuator vector as left by the previous one (``u_in``; the first
 stage gets the held commands of the last update, the INDI ``u0``), re-evaluates the vehicle
 model with it where the thesis does, and writes ``u_out`` and the command/diagnostics vector
-``cmd_out`` (layout.C_*). The Drake systems in nasp_drake.systems.gnc call one stage each; the
-fast path calls all five in this order. The phase (layout.PHASE_*) is latched: it only advances.
+``cmd_out`` (layout.C_*). The Drake systems in nasp_drake.systems.gnc are the design card's:
+throttle and alpha/bank guidance, trim, and attitude control (:func:`stage_attitude_control`: the
+rate and surface laws on one evaluation); the fast path calls all five laws in this order. The phase (layout.PHASE_*) is latched: it only advances.
 """
 
 import math
@@ -491,7 +492,8 @@ def vertical_frame_rate_in_body(x, fs, params, out):
 
 @kernel
 def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
-    """The law of :func:`stage_rates` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    """Commanded body rates by NDI (eqs 6.23-6.27), gains of eq 6.50a in the ascent, 6.50b after, on an evaluation
+    (env, loads, fs) of the model at (x, u_in) (the first law of :func:`stage_attitude_control`)."""
     loads, fs = ev.loads, ev.fs
     copy_into(u_out, u_in)
     copy_into(cmd_out, cmd_in)
@@ -516,15 +518,9 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd
 
 
 @kernel
-def stage_rates(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
-    """Commanded body rates by NDI (eqs 6.23-6.27), gains of eq 6.50a in the ascent, 6.50b after."""
-    evaluate_model(t, x, u_in, params, veh, ev)
-    stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
-
-
-@kernel
 def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
-    """The law of :func:`stage_deflections` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
+    """Elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43), RCS coefficients in the coast (6.44-6.46), on
+    an evaluation (env, loads, fs) of the model at (x, u_in) (the second law of :func:`stage_attitude_control`)."""
     loads = ev.loads
     copy_into(u_out, u_in)
     copy_into(cmd_out, cmd_in)
@@ -579,24 +575,30 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
 
 
 @kernel
-def stage_deflections(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
-    """Elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43); RCS coefficients in the coast (6.44-6.46)."""
+def stage_attitude_control(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
+    """Attitude control (the design card's box): body-rate commands by NDI (eqs 6.23-6.27, gains 6.50a/b), then
+    elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43) or RCS coefficients in the coast (6.44-6.46).
+
+    One evaluation of the model serves both laws: the rate law leaves the actuators as they are, so the
+    surface law would evaluate the model at the same (t, x, u) (the fast path's gnc_update does the same).
+    """
     evaluate_model(t, x, u_in, params, veh, ev)
-    stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
+    stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, ev.u_a, ev.c_a)
+    stage_deflections_core(t, x, ev.u_a, ev.c_a, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
 @kernel
 def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd):
     """The whole chain of one update instant (the fast path's call).
 
-    The same stage laws in the same order as the Diagram's five systems. The vehicle model is
+    The same stage laws in the same order as the Diagram's G&C systems. The vehicle model is
     evaluated once per distinct actuator vector, and incrementally: the throttle and the trim
     change only the equivalence ratio, the thrust elevation and the canard, so after them only
     those terms are recomputed (:func:`reevaluate_model`); the alpha/bank, rate and surface
     stages do not change the actuators before the last of them. ``evaluated``: ev.env, ev.loads
     and ev.point already hold the model at (x, u_held) (the simulator's post-step evaluation with
-    no actuator bias), so only the flight state is computed. The numbers are those of the five
-    separate evaluations of the Diagram.
+    no actuator bias), so only the flight state is computed. The numbers are those of the separate
+    evaluations of the Diagram's systems.
     """
     u_a, u_b, c_a, c_b = ev.u_a, ev.u_b, ev.c_a, ev.c_b
     c_a[:] = 0.0

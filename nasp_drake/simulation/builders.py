@@ -101,7 +101,7 @@ def build_open_loop_diagram(vehicle, params, actuators, period=GNC_PERIOD_S) -> 
 
 
 class AscentDiagram(PlantDiagram):
-    """The closed-loop ascent Diagram: plant, environment, phase manager, the five G&C stages, hold."""
+    """The closed-loop ascent Diagram: plant, environment, phase manager, the four G&C systems, hold."""
 
     def __init__(self, diagram, plant, environment, hold, phase, stages, budget=None):
         super().__init__(diagram, plant, environment, hold)

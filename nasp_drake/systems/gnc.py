@@ -9,7 +9,7 @@ Every stage system has the same ports:
              alpha_cmd, bank_cmd, beta_cmd, p/q/r_cmd, speed_max, nu_V, gammadot0, chidot0; SI, rad)
 
 and direct feedthrough: its outputs are computed at each update instant from the inputs, in the
-order of thesis Fig 7.5 (throttle, trim, alpha and bank, rates, surfaces). Only
+order of thesis Fig 7.5 (throttle, trim, alpha and bank, then rates and surfaces in one system). Only
 :class:`PhaseManager` and the actuator hold keep state, updated at the 0.1 s events.
 """
 
@@ -114,14 +114,10 @@ class AttitudeGuidance(_GncStage):
     _kernel = staticmethod(chain.stage_attitude_guidance)
 
 
-class RateControl(_GncStage):
-    """Commanded body rates by NDI (eqs 6.23-6.27)."""
-    _kernel = staticmethod(chain.stage_rates)
+class AttitudeControl(_GncStage):
+    """Body rates by NDI (eqs 6.23-6.27), then elevons and rudder by INDI (eqs 6.28-6.34, 6.43) or RCS moment
+    coefficients in the coast (6.44-6.46), on one evaluation of the model (the design card's attitude control)."""
+    _kernel = staticmethod(chain.stage_attitude_control)
 
 
-class SurfaceControl(_GncStage):
-    """Elevons and rudder by INDI (eqs 6.28-6.34, 6.43); RCS moment coefficients in the coast (6.44-6.46)."""
-    _kernel = staticmethod(chain.stage_deflections)
-
-
-STAGES = (ThrottleGuidance, TrimControl, AttitudeGuidance, RateControl, SurfaceControl)
+STAGES = (ThrottleGuidance, TrimControl, AttitudeGuidance, AttitudeControl)
