@@ -34,12 +34,10 @@ import time
 import numpy as np
 
 from . import budget as B
-from .jit import kernel
-from .simulation.fast import rk4_step
-from .simulation.termination import termination_code
+from .jit import copy_into, kernel
+from .simulation.fast import plant_step
 from .vehicle import aerodynamics as A
 from .vehicle import bundle as V
-from .vehicle import model as M
 
 
 @kernel
@@ -77,17 +75,15 @@ def bare_rk4_with_lookups(x, n_steps, dt, veh, point):
 
 
 @kernel
-def plant_replay(states, actuators, dt, params, veh, termination_limits, work, x_new, env, loads, point, budget):
-    """The plant's share of the example ascent: at each logged step, the step's RK4 (4 model evaluations and the
-    delta-V budget rates) and the post-step evaluation with its termination check, at the flown state and
-    actuators; no G&C. The cost any closed-loop ascent of this model and integrator pays per step."""
-    acc = 0.0
+def plant_replay(states, actuators, dt, params, veh, termination_limits, work, x, x_new, env, loads, point, budget):
+    """The plant's share of the example ascent: from each logged state, with the step's actuators, the fast path's
+    own plant step (fast.plant_step: RK4 with the delta-V budget, the post-step evaluation, the termination
+    check); no G&C. The cost any closed-loop ascent of this model and integrator pays per step."""
+    acc = 0
     for i in range(states.shape[0]):
-        x, u = states[i], actuators[i]
-        rk4_step(x, u, dt, params, veh, work, x_new, budget)
-        M.environment_kernel(x_new, params, env)
-        M.vehicle_loads(x_new, u, env, params, veh, point, loads)
-        acc += termination_code(i * dt, x_new, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
+        copy_into(x, states[i])
+        acc += plant_step(x, actuators[i], (i + 1) * dt, dt, params, veh, work, x_new, env, point, loads, budget,
+                          termination_limits)
     return acc
 
 
@@ -144,7 +140,8 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     states = np.ascontiguousarray(flown[:-1, LOG_X:LOG_U])
     actuators = np.ascontiguousarray(flown[1:, LOG_U:LOG_CMD])  # row k+1 holds the commands of step k -> k+1
     replay_args = (states, actuators, scenario.dt_s, params, vehicle.bundle, scenario.limits(), new_step_scratch(),
-                   np.empty(M.X_SIZE), np.empty(M.E_SIZE), np.empty(M.L_SIZE), V.new_aero_point(), np.zeros(B.B_SIZE))
+                   np.empty(M.X_SIZE), np.empty(M.X_SIZE), np.empty(M.E_SIZE), np.empty(M.L_SIZE), V.new_aero_point(),
+                   np.zeros(B.B_SIZE))
     plant_replay(*replay_args)
     scale = steps / states.shape[0]
     times, cpu, plant, plant_cpu = [], [], [], []

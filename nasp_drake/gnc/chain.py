@@ -7,7 +7,8 @@ stage gets the held commands of the last update, the INDI ``u0``), re-evaluates 
 model with it where the thesis does, and writes ``u_out`` and the command/diagnostics vector
 ``cmd_out`` (layout.C_*). The Drake systems in nasp_drake.systems.gnc are the design card's:
 throttle and alpha/bank guidance, trim, and attitude control (:func:`stage_attitude_control`: the
-rate and surface laws on one evaluation); the fast path calls all five laws in this order. The phase (layout.PHASE_*) is latched: it only advances.
+rate and surface laws on one evaluation); the fast path calls all five laws in this order. The
+phase (layout.PHASE_*) is latched: it only advances.
 """
 
 import math

@@ -96,6 +96,19 @@ def rk4_step(x, u, dt, params, veh, work, x_new, budget):
         budget[j] = budget[j] + dt / 6.0 * (kb[0, j] + 2.0 * kb[1, j] + 2.0 * kb[2, j] + kb[3, j])
 
 
+@kernel
+def plant_step(x, u, t_new, dt, params, veh, work, x_new, env, point, loads, budget, termination_limits):
+    """One step of the plant: RK4 with the actuators u held (x advanced in place, the delta-V budget with it), then
+    the post-step evaluation at the new state (environment and loads into env/loads, the table point located)
+    and its termination check at t_new; returns the termination code. The loops of both simulators and the
+    benchmark's plant floor step the plant through this one kernel."""
+    rk4_step(x, u, dt, params, veh, work, x_new, budget)
+    copy_into(x, x_new)
+    M.environment_kernel(x, params, env)
+    M.vehicle_loads(x, u, env, params, veh, point, loads)
+    return termination_code(t_new, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
+
+
 @njit(cache=True)
 def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log_every):
     """Propagate with constant actuators; returns (code, steps, final state, log[t, x...]) (log every N steps)."""
@@ -118,13 +131,10 @@ def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_eve
     code = RUNNING
     steps = 0
     for i in range(n_steps):
-        rk4_step(x, u, dt, params, veh, work, x_new, budget)  # budget: integrated along, not returned
-        copy_into(x, x_new)
         steps += 1
         t = steps * dt
-        M.environment_kernel(x, params, env)
-        M.vehicle_loads(x, u, env, params, veh, point, loads)
-        code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
+        # budget: integrated along, not returned
+        code = plant_step(x, u, t, dt, params, veh, work, x_new, env, point, loads, budget, termination_limits)
         if code != RUNNING or steps % log_every == 0:
             log[k_log, LOG_T] = t
             copy_into_row(log, k_log, LOG_X, x)
@@ -194,16 +204,13 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
         if i == 0:
             _log_row(log, k_log, t, x, u, cmd, budget)
             k_log += 1
-        rk4_step(x, u_applied, dt, params, veh, work, x_new, budget)
-        copy_into(x, x_new)
         steps += 1
         t = steps * dt
-        M.environment_kernel(x, params, env)
-        M.vehicle_loads(x, u_applied, env, params, veh, point, loads)
+        code = plant_step(x, u_applied, t, dt, params, veh, work, x_new, env, point, loads, budget,
+                          termination_limits)
         maxima[MAX_DYNAMIC_PRESSURE] = max(maxima[MAX_DYNAMIC_PRESSURE], loads[M.L_DYNAMIC_PRESSURE])
         maxima[MAX_HEAT_FLUX] = max(maxima[MAX_HEAT_FLUX], loads[M.L_HEAT_FLUX])
         maxima[MAX_AXIAL_LOAD] = max(maxima[MAX_AXIAL_LOAD], abs(loads[M.L_AXIAL_LOAD]))
-        code = termination_code(t, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
         if code != RUNNING or steps % log_every == 0:
             _log_row(log, k_log, t, x, u, cmd, budget)
             k_log += 1
