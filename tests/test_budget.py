@@ -108,7 +108,7 @@ def _example_run(path, duration_s, trajectory=False):
 
 
 def test_both_paths_integrate_the_same_budget_and_it_closes():
-    """30 s of the example ascent on the TM data: the Drake path's DeltaVBudget states equal the fast
+    """30 s of the example ascent on the TM data: the Drake path's budget Integrator states equal the fast
     path's stage-weighted integrals, and ideal - losses + rotation + initial = the final speed."""
     fast = _example_run("fast", 30.0, trajectory=True)
     drake = _example_run("drake", 30.0)

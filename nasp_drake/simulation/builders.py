@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, ZeroOrderHold
+from pydrake.systems.primitives import ConstantVectorSource, Integrator, ZeroOrderHold
 
+from .. import budget as B
 from ..systems.environment import EnvironmentSystem
 from ..systems.plant import VehiclePlant
 from ..vehicle import model as M
@@ -115,7 +116,7 @@ class AscentDiagram(PlantDiagram):
 
     def budget_integrals(self, context) -> np.ndarray:
         """The delta-V budget integrals (budget.B_* layout) in ``context``."""
-        return self.budget.GetOutputPort("delta_v_budget").Eval(self.budget.GetMyContextFromRoot(context))
+        return self.budget.get_output_port().Eval(self.budget.GetMyContextFromRoot(context))
 
     def log_row(self, context) -> dict:
         row = super().log_row(context)
@@ -136,31 +137,28 @@ class AscentDiagram(PlantDiagram):
 
 def build_ascent_diagram(vehicle, params, gnc, period=GNC_PERIOD_S, actuator_bias=None) -> AscentDiagram:
     """Plant and environment with the G&C chain of thesis Fig 7.5 closing the loop through the hold."""
-    from ..gnc import layout as C
     from ..systems.gnc import STAGES, PhaseManager
 
     builder = DiagramBuilder()
     plant, environment, hold = connect_plant(builder, vehicle, params, period, actuator_bias)
     phase = builder.AddNamedSystem("phase_manager", PhaseManager(params, gnc, period))
     builder.Connect(plant.GetOutputPort("state"), phase.GetInputPort("state"))
-    zero_commands = builder.AddNamedSystem("no_commands", ConstantVectorSource(np.zeros(C.C_SIZE)))
     stages = []
-    actuators_src, commands_src = hold.get_output_port(), zero_commands.get_output_port()
     for cls in STAGES:
         name = "".join("_" + ch.lower() if ch.isupper() else ch for ch in cls.__name__).lstrip("_")
         stage = builder.AddNamedSystem(name, cls(vehicle, params, gnc))
         builder.Connect(plant.GetOutputPort("state"), stage.GetInputPort("state"))
         builder.Connect(phase.GetOutputPort("phase"), stage.GetInputPort("phase"))
-        builder.Connect(actuators_src, stage.GetInputPort("actuators_in"))
-        builder.Connect(commands_src, stage.GetInputPort("commands_in"))
-        actuators_src, commands_src = stage.GetOutputPort("actuators_out"), stage.GetOutputPort("commands_out")
+        if stages:  # the typed signals of the stage before
+            builder.Connect(stages[-1].GetOutputPort("signals"), stage.GetInputPort("signals_in"))
+        else:  # the chain starts from the held commands of the last update (the INDI u0)
+            builder.Connect(hold.get_output_port(), stage.GetInputPort("held_actuators"))
         stages.append(stage)
-    builder.Connect(actuators_src, hold.get_input_port())
-    from ..systems.budget import DeltaVBudget
-    budget = builder.AddNamedSystem("delta_v_budget", DeltaVBudget(params[M.P_OMEGA_EARTH]))
-    builder.Connect(plant.GetOutputPort("state"), budget.GetInputPort("state"))
-    builder.Connect(environment.GetOutputPort("environment"), budget.GetInputPort("environment"))
-    builder.Connect(plant.GetOutputPort("loads"), budget.GetInputPort("loads"))
+    builder.Connect(stages[-1].GetOutputPort("actuators_out"), hold.get_input_port())
+    # the delta-V budget (thesis section 8.4): Drake's own Integrator of the plant's budget rates, so our RK4
+    # advances it in the same stages and with the same weights as the plant's states (and as the fast path)
+    budget = builder.AddNamedSystem("delta_v_budget", Integrator(B.B_SIZE))
+    builder.Connect(plant.GetOutputPort("delta_v_budget_rates"), budget.get_input_port())
     diagram = builder.Build()
     diagram.set_name("nasp_ascent")
     return AscentDiagram(diagram, plant, environment, hold, phase, stages, budget)

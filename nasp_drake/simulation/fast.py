@@ -11,7 +11,7 @@ commands (layout.C_*), the delta-V budget so far (budget.B_*).
 
 The delta-V budget (nasp_drake.budget, thesis eqs 8.3-8.8) is integrated with the state: its rates
 are evaluated at the four RK4 stages from the same loads and combined with the same weights, as
-the Drake path integrates them as the continuous state of its DeltaVBudget system.
+the Drake path integrates them with a Drake Integrator fed by the plant's delta_v_budget_rates port.
 """
 
 from typing import NamedTuple

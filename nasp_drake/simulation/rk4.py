@@ -15,7 +15,22 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from ..jit import kernel
 from .termination import REASONS, RUNNING, T_SIZE, termination_code
+
+
+@kernel
+def rk4_stage_state(x, k, h, out):
+    """out = x + h k: the state at which the next RK4 stage is evaluated (h = dt/2 or dt)."""
+    for i in range(x.shape[0]):
+        out[i] = x[i] + h * k[i]
+
+
+@kernel
+def rk4_combine(x, k1, k2, k3, k4, dt, out):
+    """out = x + dt/6 (k1 + 2 k2 + 2 k3 + k4), in the order of operations of the fast path's rk4_step."""
+    for i in range(x.shape[0]):
+        out[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @dataclass
@@ -62,6 +77,11 @@ class FixedStepRK4Simulator:
         from ..systems.compiled import entry_point
         n = context.get_continuous_state_vector().size()
         self._termination_code = entry_point(termination_code, 0.0, np.zeros(n), 0.0, 0.0, np.zeros(T_SIZE))
+        # the RK4 arithmetic in two compiled calls per stage-combination instead of a dozen numpy temporaries
+        v = np.zeros(n)
+        self._stage_state = entry_point(rk4_stage_state, v, v, 0.0, v)
+        self._combine = entry_point(rk4_combine, v, v, v, v, v, 0.0, v)
+        self._xs = np.empty(n)
 
     def _f(self, t, x):
         # one call sets both (one invalidation pass over the Diagram's caches)
@@ -80,12 +100,16 @@ class FixedStepRK4Simulator:
         t = ctx.get_time() if t_start is None else t_start + step_index * dt
         if step_index % self.steps_per_update == 0:
             self.apply_discrete_updates()
-        x = ctx.get_continuous_state_vector().CopyToVector()
+        x, xs, half = ctx.get_continuous_state_vector().CopyToVector(), self._xs, 0.5 * dt
         k1 = self._f(t, x)
-        k2 = self._f(t + 0.5 * dt, x + 0.5 * dt * k1)
-        k3 = self._f(t + 0.5 * dt, x + 0.5 * dt * k2)
-        k4 = self._f(t + dt, x + dt * k3)
-        x_new = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        self._stage_state(x, k1, half, xs)
+        k2 = self._f(t + half, xs)
+        self._stage_state(x, k2, half, xs)
+        k3 = self._f(t + half, xs)
+        self._stage_state(x, k3, dt, xs)
+        k4 = self._f(t + dt, xs)
+        x_new = np.empty_like(x)
+        self._combine(x, k1, k2, k3, k4, dt, x_new)
         ctx.SetTimeAndContinuousState(t + dt if t_start is None else t_start + (step_index + 1) * dt, x_new)
         return x_new
 

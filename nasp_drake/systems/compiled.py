@@ -10,6 +10,10 @@ and calls it directly: the same machine code, about half the call cost (measured
 
 from __future__ import annotations
 
+#: id of every entry point handed out -> (the entry point, the kernel's name); kept so that a profile can tell
+#: a compiled call from the Python around it (nasp_drake.drake_profile's framework floor)
+_ENTRY_POINTS: dict[int, tuple[object, str]] = {}
+
 
 def entry_point(kernel, *example_args):
     """The compiled entry of numba ``kernel`` for the argument types of ``example_args``.
@@ -19,4 +23,12 @@ def entry_point(kernel, *example_args):
     converted, not re-dispatched), so call it with the same kinds of values as the examples.
     """
     types = tuple(kernel.typeof_pyval(a) for a in example_args)
-    return kernel.compile(types)
+    compiled = kernel.compile(types)
+    _ENTRY_POINTS[id(compiled)] = (compiled, kernel.__name__)
+    return compiled
+
+
+def kernel_name(obj) -> str | None:
+    """The kernel's name if ``obj`` is an entry point returned by :func:`entry_point`, else None."""
+    entry = _ENTRY_POINTS.get(id(obj))
+    return entry[1] if entry is not None and entry[0] is obj else None

@@ -1,27 +1,77 @@
 """Guidance, trim and attitude-control LeafSystems: thin adapters over the stage kernels of gnc.chain.
 
-Every stage system has the same ports:
+The stages pass one typed value along the chain, :class:`GncSignals` (the actuator commands as set so
+far and the guidance commands, each slot by name). Every stage system has the ports
 
-    inputs:  ``state`` (14, plant state), ``phase`` (1, layout.PHASE_*), ``actuators_in`` (9, the
-             actuator vector as left by the previous stage; the first stage reads the held
-             commands of the last update, the INDI u0), ``commands_in`` (layout.C_SIZE)
-    outputs: ``actuators_out`` (9), ``commands_out`` (layout.C_SIZE: phase, gamma_ref, heading_ref,
-             alpha_cmd, bank_cmd, beta_cmd, p/q/r_cmd, speed_max, nu_V, gammadot0, chidot0; SI, rad)
+    inputs:  ``state`` (14, plant state), ``phase`` (1, layout.PHASE_*), and ``signals_in``
+             (GncSignals from the stage before; the first stage, ThrottleGuidance, reads instead
+             ``held_actuators`` (9): the held commands of the last update, the INDI u0, with no
+             guidance commands yet)
+    outputs: ``signals`` (GncSignals after this stage), and its two vectors ``actuators_out`` (9,
+             model.U_* layout; the last stage's feeds the actuator hold) and ``commands_out``
+             (layout.C_SIZE: phase, gamma_ref, heading_ref, alpha_cmd, bank_cmd, beta_cmd,
+             p/q/r_cmd, speed_max, nu_V, gammadot0, chidot0, elevon_trim; SI, rad)
 
 and direct feedthrough: its outputs are computed at each update instant from the inputs, in the
 order of thesis Fig 7.5 (throttle, trim, alpha and bank, then rates and surfaces in one system). Only
 :class:`PhaseManager` and the actuator hold keep state, updated at the 0.1 s events.
+
+Speed: the stage kernel runs in the calculation of ``signals`` itself (one Python call per stage and
+update instant, reading three ports), and the next stage reads that value without a copy; the
+vector outputs are views evaluated only by whoever is connected to them.
 """
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..gnc import chain
 from ..gnc import layout as C
 from ..vehicle import model as M
 from ..vehicle.data import VehicleData
 from .compiled import entry_point
+
+
+def _slot_names(module, prefix, size_name):
+    """{lower-case slot name: index} of the ``prefix``* index constants of ``module`` (the layout's names)."""
+    size = getattr(module, size_name)
+    return {name[len(prefix):].lower(): getattr(module, name) for name in vars(module)
+            if name.startswith(prefix) and name != size_name and isinstance(getattr(module, name), int)
+            and 0 <= getattr(module, name) < size}
+
+
+class GncSignals:
+    """The value of the typed ports between the G&C stages.
+
+    ``actuators`` (model.U_SIZE): elevon left/right, rudder, canard [rad], equivalence ratio [-],
+    thrust elevation [rad], RCS moment coefficients x/y/z, as set by the stages so far.
+    ``commands`` (layout.C_SIZE): the guidance commands and diagnostics (SI, rad), layout.C_* slots.
+
+    Every slot is also an attribute named after its layout constant: ``signals.alpha_cmd``
+    (layout.C_ALPHA_CMD), ``signals.equivalence_ratio`` (model.U_EQUIVALENCE_RATIO), ...
+    """
+
+    __slots__ = ("actuators", "commands")
+    ACTUATOR_SLOTS = _slot_names(M, "U_", "U_SIZE")
+    COMMAND_SLOTS = _slot_names(C, "C_", "C_SIZE")
+
+    def __init__(self, actuators=None, commands=None):
+        self.actuators = np.zeros(M.U_SIZE) if actuators is None else np.array(actuators, dtype=float)
+        self.commands = np.zeros(C.C_SIZE) if commands is None else np.array(commands, dtype=float)
+        if self.actuators.shape != (M.U_SIZE,) or self.commands.shape != (C.C_SIZE,):
+            raise ValueError(f"GncSignals takes {M.U_SIZE} actuators and {C.C_SIZE} commands, got "
+                             f"{self.actuators.shape} and {self.commands.shape}")
+
+    def __getattr__(self, name):
+        if name in GncSignals.ACTUATOR_SLOTS:
+            return float(self.actuators[GncSignals.ACTUATOR_SLOTS[name]])
+        if name in GncSignals.COMMAND_SLOTS:
+            return float(self.commands[GncSignals.COMMAND_SLOTS[name]])
+        raise AttributeError(f"GncSignals has no slot {name!r}; actuator slots: {sorted(GncSignals.ACTUATOR_SLOTS)}, "
+                             f"command slots: {sorted(GncSignals.COMMAND_SLOTS)}")
+
+    def __repr__(self):
+        return f"GncSignals(actuators={self.actuators.tolist()}, commands={self.commands.tolist()})"
 
 
 class PhaseManager(LeafSystem):
@@ -60,6 +110,8 @@ class PhaseManager(LeafSystem):
 
 class _GncStage(LeafSystem):
     _kernel = None
+    #: the first stage of the chain reads the held actuator vector instead of a stage's signals
+    _reads_held_actuators = False
 
     def __init__(self, vehicle: VehicleData, params, gnc):
         super().__init__()
@@ -69,39 +121,43 @@ class _GncStage(LeafSystem):
         self._evaluation = chain.new_evaluation()
         self._state = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._phase = self.DeclareVectorInputPort("phase", 1)
-        self._u_in = self.DeclareVectorInputPort("actuators_in", M.U_SIZE)
-        self._cmd_in = self.DeclareVectorInputPort("commands_in", C.C_SIZE)
-        # both outputs come from one kernel call per context change: a cache entry holds (u_out, cmd_out),
-        # which the kernel writes in place
-        self._result = self.DeclareCacheEntry(
-            "stage result (actuators_out, commands_out)",
-            ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(M.U_SIZE), np.zeros(C.C_SIZE))),
-                          calc=self._calc_result),
-            {self.time_ticket(), self.all_input_ports_ticket()})
+        if self._reads_held_actuators:
+            self._held = self.DeclareVectorInputPort("held_actuators", M.U_SIZE)
+            self._no_commands = np.zeros(C.C_SIZE)
+        else:
+            self._signals_in = self.DeclareAbstractInputPort("signals_in", AbstractValue.Make(GncSignals()))
         u, c = np.zeros(M.U_SIZE), np.zeros(C.C_SIZE)
         self._stage = entry_point(type(self)._kernel, 0.0, np.zeros(M.X_SIZE), u, c, 0, self._params, self._gnc,
                                   self._bundle, self._evaluation, u, c)
+        self._signals = self.DeclareAbstractOutputPort(
+            "signals", lambda: AbstractValue.Make(GncSignals()), self._calc_signals,
+            prerequisites_of_calc={self.time_ticket(), self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort("actuators_out", M.U_SIZE, self._calc_actuators,
-                                     prerequisites_of_calc={self._result.ticket()})
+                                     prerequisites_of_calc={self._signals.cache_entry().ticket()})
         self.DeclareVectorOutputPort("commands_out", C.C_SIZE, self._calc_commands,
-                                     prerequisites_of_calc={self._result.ticket()})
+                                     prerequisites_of_calc={self._signals.cache_entry().ticket()})
 
-    def _calc_result(self, context, value):
-        u_out, cmd_out = value.get_mutable_value()
-        self._stage(context.get_time(), self._state.Eval(context), self._u_in.Eval(context), self._cmd_in.Eval(context),
-                    int(self._phase.Eval(context)[0]), self._params, self._gnc, self._bundle, self._evaluation,
-                    u_out, cmd_out)
+    def _calc_signals(self, context, value):
+        out = value.get_mutable_value()
+        if self._reads_held_actuators:
+            u_in, cmd_in = self._held.Eval(context), self._no_commands
+        else:
+            signals_in = self._signals_in.Eval(context)
+            u_in, cmd_in = signals_in.actuators, signals_in.commands
+        self._stage(context.get_time(), self._state.Eval(context), u_in, cmd_in, int(self._phase.Eval(context)[0]),
+                    self._params, self._gnc, self._bundle, self._evaluation, out.actuators, out.commands)
 
     def _calc_actuators(self, context, output: BasicVector):
-        output.SetFromVector(self._result.Eval(context)[0])
+        output.SetFromVector(self._signals.Eval(context).actuators)
 
     def _calc_commands(self, context, output: BasicVector):
-        output.SetFromVector(self._result.Eval(context)[1])
+        output.SetFromVector(self._signals.Eval(context).commands)
 
 
 class ThrottleGuidance(_GncStage):
     """Equivalence ratio by INDI within the speed limits of q, heat flux and axial load (eqs 6.9-6.22a)."""
     _kernel = staticmethod(chain.stage_throttle)
+    _reads_held_actuators = True
 
 
 class TrimControl(_GncStage):

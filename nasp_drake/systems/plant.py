@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, ContinuousStateIndex, LeafSystem, ValueProducer
 
+from .. import budget as B
 from ..flight_state import FS_SIZE, flight_state_kernel
 from ..vehicle import model as M
 from ..vehicle.bundle import new_aero_point
@@ -41,6 +42,9 @@ class VehiclePlant(LeafSystem):
         ground velocity (flight_state FS_* layout, SI, rad), then Mach, dynamic pressure [Pa],
         heat flux [W/m^2], axial acceleration [g0].
         ``loads`` (34): forces and moments in body axes and the flight loads (model.LOAD_NAMES).
+        ``delta_v_budget_rates`` (10): rates [m/s^2] of the delta-V budget terms of thesis section 8.4
+        (nasp_drake.budget.budget_rates, budget.BUDGET_NAMES order) implied by these loads; the ascent
+        Diagram integrates them with a Drake Integrator, in the same RK4 stages as the plant.
     """
 
     def __init__(self, vehicle: VehicleData, params: np.ndarray):
@@ -54,21 +58,25 @@ class VehiclePlant(LeafSystem):
         self.DeclareContinuousState(M.X_SIZE)
         self._actuator_port = self.DeclareVectorInputPort("actuators", M.U_SIZE)
         self._environment_port = self.DeclareVectorInputPort("environment", M.E_SIZE)
-        # One kernel call per change of state or inputs gives both the loads and the derivative: a
-        # cache entry holds the pair, the derivative, the loads port (and through it the delta-V budget
-        # and the flight condition) read it.
+        # One Python call per change of state or inputs gives the loads, the derivative and the budget
+        # rates: a cache entry holds the three, the derivative and the output ports read it.
         self._dynamics = self.DeclareCacheEntry(
-            "dynamics [loads, state derivative]",
-            ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(M.L_SIZE), np.zeros(M.X_SIZE))),
+            "dynamics [loads, state derivative, delta-V budget rates]",
+            ValueProducer(allocate=lambda: AbstractValue.Make((np.zeros(M.L_SIZE), np.zeros(M.X_SIZE),
+                                                               np.zeros(B.B_SIZE))),
                           calc=self._calc_dynamics),
             {self.xc_ticket(), self.all_input_ports_ticket()})
         x, u, e = np.zeros(M.X_SIZE), np.zeros(M.U_SIZE), np.zeros(M.E_SIZE)
         self._plant_derivatives = entry_point(M.plant_derivatives, x, u, e, self._params, self._bundle, self._point,
                                               np.zeros(M.L_SIZE), np.zeros(M.X_SIZE))
+        self._budget_rates = entry_point(B.budget_rates, x, e, np.zeros(M.L_SIZE), float(self._params[M.P_OMEGA_EARTH]),
+                                         np.zeros(B.B_SIZE))
         # the state port is Drake's own (no Python call per evaluation)
         self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
         self._loads_port = self.DeclareVectorOutputPort("loads", M.L_SIZE, self._calc_loads,
                                                         prerequisites_of_calc={self._dynamics.ticket()})
+        self.DeclareVectorOutputPort("delta_v_budget_rates", B.B_SIZE, self._calc_budget_rates,
+                                     prerequisites_of_calc={self._dynamics.ticket()})
         self.DeclareVectorOutputPort("flight_condition", FC_SIZE, self._calc_flight_condition,
                                      prerequisites_of_calc={self.time_ticket(), self.xc_ticket(),
                                                             self.all_input_ports_ticket(), self._dynamics.ticket()})
@@ -78,16 +86,20 @@ class VehiclePlant(LeafSystem):
         return self._params
 
     def _calc_dynamics(self, context, value):
-        loads, xdot = value.get_mutable_value()
-        self._plant_derivatives(context.get_continuous_state_vector().CopyToVector(),
-                                self._actuator_port.Eval(context), self._environment_port.Eval(context),
-                                self._params, self._bundle, self._point, loads, xdot)
+        loads, xdot, budget_rates = value.get_mutable_value()
+        x, env = context.get_continuous_state_vector().CopyToVector(), self._environment_port.Eval(context)
+        self._plant_derivatives(x, self._actuator_port.Eval(context), env, self._params, self._bundle, self._point,
+                                loads, xdot)
+        self._budget_rates(x, env, loads, self._params[M.P_OMEGA_EARTH], budget_rates)
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         derivatives.get_mutable_vector().SetFromVector(self._dynamics.Eval(context)[1])
 
     def _calc_loads(self, context, output: BasicVector):
         output.SetFromVector(self._dynamics.Eval(context)[0])
+
+    def _calc_budget_rates(self, context, output: BasicVector):
+        output.SetFromVector(self._dynamics.Eval(context)[2])
 
     def _calc_flight_condition(self, context, output: BasicVector):
         # the loads come from the (cached) dynamics: one evaluation serves all outputs (logging only)
