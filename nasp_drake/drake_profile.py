@@ -1,6 +1,6 @@
 """Per-step breakdown of the Drake path on the example ascent (printed numbers, not a test).
 
-    python -m nasp_drake.drake_profile [--duration 300] [--json]
+    python -m nasp_drake.drake_profile [--duration 300] [--repeats 2] [--json]
 
 Runs the closed-loop ascent Diagram with our RK4 simulator for ``--duration`` seconds of flight and
 reports, per RK4 step: the wall time of the discrete update (the G&C chain of thesis Fig 7.5 read by
