@@ -105,7 +105,7 @@ def profile(duration_s=300.0, table_dir=None, repeats=2) -> dict:
 
     # the framework floor, in alternation with plain real runs of the same steps (the VM's clock drifts)
     floor_diagram = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings))
-    real_us, floor_us = [wall / n * 1e6], []
+    real_us, floor_us = [], []  # plain runs only: the instrumented one above pays for its timers
     for _ in range(max(int(repeats), 1)):
         floor_sim = FixedStepRK4Simulator(floor_diagram.diagram, floor_diagram.create_context(x0, np.zeros(M.U_SIZE)),
                                           dt=scenario.dt_s, limits=scenario.limits(), probe=floor_diagram.probe)

@@ -28,6 +28,7 @@ from ..gnc import layout as C
 from ..gnc.chain import gnc_update, new_evaluation, phase_for
 from ..vehicle import bundle as V
 from ..vehicle import model as M
+from .rk4 import rk4_combine, rk4_stage_state
 from .termination import RUNNING, termination_code
 
 # log row layout
@@ -75,25 +76,19 @@ def rk4_step(x, u, dt, params, veh, work, x_new, budget):
     k1, k2, k3, k4, xs = work.k[0], work.k[1], work.k[2], work.k[3], work.xs
     env, point, loads, kb = work.env, work.point, work.loads, work.kb
     omega = params[M.P_OMEGA_EARTH]
-    n = x.shape[0]
     state_derivative(x, u, params, veh, env, point, loads, k1)
     B.budget_rates(x, env, loads, omega, kb[0])
-    for i in range(n):
-        xs[i] = x[i] + 0.5 * dt * k1[i]
+    rk4_stage_state(x, k1, 0.5 * dt, xs)
     state_derivative(xs, u, params, veh, env, point, loads, k2)
     B.budget_rates(xs, env, loads, omega, kb[1])
-    for i in range(n):
-        xs[i] = x[i] + 0.5 * dt * k2[i]
+    rk4_stage_state(x, k2, 0.5 * dt, xs)
     state_derivative(xs, u, params, veh, env, point, loads, k3)
     B.budget_rates(xs, env, loads, omega, kb[2])
-    for i in range(n):
-        xs[i] = x[i] + dt * k3[i]
+    rk4_stage_state(x, k3, dt, xs)
     state_derivative(xs, u, params, veh, env, point, loads, k4)
     B.budget_rates(xs, env, loads, omega, kb[3])
-    for i in range(n):
-        x_new[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    for j in range(B.B_SIZE):
-        budget[j] = budget[j] + dt / 6.0 * (kb[0, j] + 2.0 * kb[1, j] + 2.0 * kb[2, j] + kb[3, j])
+    rk4_combine(x, k1, k2, k3, k4, dt, x_new)
+    rk4_combine(budget, kb[0], kb[1], kb[2], kb[3], dt, budget)  # elementwise: in place is safe
 
 
 @kernel
