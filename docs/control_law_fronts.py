@@ -23,8 +23,8 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from nasp_drake.decision import LONGITUDINAL_NAMES  # noqa: E402
-from nasp_drake.report import feasible, non_dominated  # noqa: E402
+from nasp_drake.gnc.decision import LONGITUDINAL_NAMES  # noqa: E402
+from nasp_drake.campaign.pareto import feasible, non_dominated  # noqa: E402
 
 
 def load_run(campaign: Path) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -36,15 +36,15 @@ from scipy.stats import qmc
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from nasp_drake.decision import Decision, nominal_decision  # noqa: E402
+from nasp_drake.gnc.decision import Decision, nominal_decision  # noqa: E402
 from nasp_drake.gnc.layout import CONTROL_LAWS  # noqa: E402
 from nasp_drake.gnc.settings import GncSettings  # noqa: E402
-from nasp_drake.environment.earth import R_EARTH_MEAN as R_EARTH  # noqa: E402
-from nasp_drake.gnc.objectives import TargetOrbit  # noqa: E402
-from nasp_drake.problem import resolve_bounds  # noqa: E402
+from nasp_drake.model.environment.earth import R_EARTH_MEAN as R_EARTH  # noqa: E402
+from nasp_drake.outcome.objectives import TargetOrbit  # noqa: E402
+from nasp_drake.campaign.problem import resolve_bounds  # noqa: E402
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate_batch  # noqa: E402
-from nasp_drake.vehicle.data import load_vehicle  # noqa: E402
-from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR  # noqa: E402
+from nasp_drake.model.vehicle.data import load_vehicle  # noqa: E402
+from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR  # noqa: E402
 
 SOBOL_SEED_8_13 = 12
 SOBOL_SEED_8_9 = 13
@@ -138,12 +138,12 @@ def main(argv=None):
         extra = [example] + [Decision.from_json(p) for p in args.examples]
         frames.append(run_case("examples", extra, scenario, vehicle, args.law))
     if "lateral" in cases:
-        from nasp_drake.optimize import target_raan_from_mock_run
+        from nasp_drake.campaign.optimizer import target_raan_from_mock_run
 
         names, lo, hi = resolve_bounds("table-8.9", True)
         points = sobol_box(lo, hi, N_8_9, SOBOL_SEED_8_9)
         decisions = [Decision.from_vector(p, lateral=True) for p in points]
-        from nasp_drake.optimize import OptimizeError
+        from nasp_drake.campaign.optimizer import OptimizeError
 
         # the target RAAN only enters f2, not how an ascent ends: the optimiser's mock run (t0 = 0, centre of
         # Table 8.13), else the example vector's (the centre does not reach orbit under the robust law), else

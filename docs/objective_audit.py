@@ -40,10 +40,10 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument("--csv", type=Path, help="write one row per run here")
     args = parser.parse_args(argv)
-    from nasp_drake.problem import resolve_bounds
+    from nasp_drake.campaign.problem import resolve_bounds
     from nasp_drake.simulation.evaluate import AscentScenario, evaluate_batch
-    from nasp_drake.vehicle.data import load_vehicle
-    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
+    from nasp_drake.model.vehicle.data import load_vehicle
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
 
     names, lo, hi = resolve_bounds("table-8.9", lateral=False)
     x = lo + (hi - lo) * np.random.default_rng(args.seed).random((args.n, len(names)))

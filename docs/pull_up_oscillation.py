@@ -14,9 +14,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate
-from nasp_drake.vehicle.data import load_vehicle
+from nasp_drake.model.vehicle.data import load_vehicle
 
 
 def main():

@@ -3,7 +3,7 @@
     python -m nasp_drake.cache            # remove every cached kernel of nasp_drake
     python -m nasp_drake.cache --where    # print the cache folder in use
 
-The cache folder is keyed to a hash of the kernel sources (:mod:`nasp_drake._kernel_cache`), set on
+The cache folder is keyed to a hash of the kernel sources (:mod:`nasp_drake.runtime.kernel_cache`), set on
 import of nasp_drake: editing a kernel needs no clearing. Clearing frees the disk space.
 """
 
@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from ._kernel_cache import PACKAGE, cache_root
+from .runtime.kernel_cache import PACKAGE, cache_root
 
 
 def clear_cache(root: Path = PACKAGE) -> int:

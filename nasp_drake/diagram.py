@@ -21,13 +21,13 @@ import numpy as np
 def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
     """Write the .dot (and .svg where possible) files; returns the paths written.
 
-    ``table_dir``: the vehicle tables (default: nasp_drake.vehicle.tables.default_table_dir()).
+    ``table_dir``: the vehicle tables (default: nasp_drake.model.vehicle.tables.default_table_dir()).
     """
-    from .decision import nominal_decision
-    from .outputs import prepare_out_dir
+    from .gnc.decision import nominal_decision
+    from .runtime.records import prepare_out_dir
     from .simulation.builders import build_ascent_diagram, build_open_loop_diagram
     from .simulation.runner import load_tables
-    from .vehicle import model as M
+    from .model.vehicle import model as M
 
     prepare_out_dir(out_dir)
     vehicle = load_tables(table_dir)

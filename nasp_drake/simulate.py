@@ -11,7 +11,7 @@ longitudinal: bank zero, launch heading for the target inclination); ``lateral``
 guidance with the inclination deviation of eqs 5.26-5.29; ``coast`` and ``open-loop`` are plant
 checks (400 km circular coast; unpowered glide from the launch state). ``--path drake`` (default)
 runs the Drake Diagram, ``--path fast`` the compiled loop; both give the same ascent.
-``--mass-preset`` picks the take-off and empty mass (nasp_drake.mission.MASS_PRESETS).
+``--mass-preset`` picks the take-off and empty mass (nasp_drake.model.mission.MASS_PRESETS).
 
 Writes ``DIR/trajectory.csv`` (columns: nasp_drake.simulation.trajectory, plus phase,
 gamma_ref_deg, heading_ref_deg, alpha_cmd_deg, bank_cmd_deg for the ascents),
@@ -33,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .outputs import atomic_write, prepare_out_dir, versions
-from .mission import DEFAULT_MASS_PRESET, MASS_PRESETS, MISSION, mass_preset
+from .runtime.records import atomic_write, prepare_out_dir, versions
+from .model.mission import DEFAULT_MASS_PRESET, MASS_PRESETS, MISSION, mass_preset
 from .simulation.runner import PATHS, PLANT_CHECKS
 
 ASCENTS = ("nominal", "lateral")
@@ -47,8 +47,8 @@ DEFAULT_DURATION_S = {"coast": 1000.0, "open-loop": 120.0}  # ascents: Table 5.1
 
 
 def _final(state) -> dict:
-    from .orbit import cartesian_to_kepler_array
-    from .vehicle import model as M
+    from .model.orbit import cartesian_to_kepler_array
+    from .model.vehicle import model as M
 
     state = np.asarray(state, dtype=float)
     kep = cartesian_to_kepler_array(np.ascontiguousarray(state[M.X_POSITION:M.X_POSITION + 3]),
@@ -116,7 +116,7 @@ def _launch_time(text):
 
 
 def build_parser():
-    from .vehicle.tables import TABLES_ENV
+    from .model.vehicle.tables import TABLES_ENV
 
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.simulate", description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", required=True, choices=SCENARIOS, help="which case to run")
@@ -148,7 +148,7 @@ def build_parser():
 
 def read_decision_file(path: Path):
     """The Decision in JSON file ``path``; a ValueError naming the problem if it is not an object of numbers."""
-    from .decision import Decision
+    from .gnc.decision import Decision
 
     try:
         data = json.loads(Path(path).read_text())
@@ -166,7 +166,7 @@ def read_decision_file(path: Path):
 
 
 def _decision(args):
-    from .decision import nominal_decision
+    from .gnc.decision import nominal_decision
 
     base = read_decision_file(args.decision_vector) if args.decision_vector else nominal_decision()
     lateral = {"lateral": args.scenario == "lateral"}
@@ -215,7 +215,7 @@ def run(args, argv) -> tuple:
     finally:
         if bar is not None:
             bar.close()
-    from .vehicle.tables import default_table_dir
+    from .model.vehicle.tables import default_table_dir
     record = {"scenario_name": args.scenario, "path": args.path, "scenario": runner.scenario_record(scenario),
               "decision": decision.to_dict() if decision is not None else None,
               "mass_preset": dataclasses.asdict(masses), "mission": MISSION.to_dict(),

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
-from nasp_drake.vehicle import model as M
+from nasp_drake.model.vehicle import model as M
 
 DEG = math.pi / 180.0
 

@@ -18,7 +18,7 @@ sampling, Jansen estimator).
 
 Reuse: every stored result carries the hash of its full case (decision vector, launch time,
 perturbations and levels, failure rule, package version, fingerprints of the code and the tables;
-nasp_drake.provenance). Running a command again reuses exactly the results whose hash matches and
+nasp_drake.runtime.records). Running a command again reuses exactly the results whose hash matches and
 flies the rest; results of other cases in the folder (another vector, another --param) are never
 reused nor reported. Ctrl-C or a kill stops the worker processes with the sweep.
 """
@@ -45,22 +45,21 @@ _VEHICLES = {}
 
 def _vehicle(table_dir):
     if table_dir not in _VEHICLES:
-        from nasp_drake.vehicle.data import load_vehicle
+        from nasp_drake.model.vehicle.data import load_vehicle
         _VEHICLES[table_dir] = load_vehicle(Path(table_dir))
     return _VEHICLES[table_dir]
 
 
 def case_key(case: dict) -> str:
     """Hash of everything a case's result depends on (the index, a position in one sweep, is not part of it)."""
-    from nasp_drake.optimize import _versions
-    from nasp_drake.provenance import case_hash, code_fingerprint, tables_fingerprint
+    from nasp_drake.runtime.records import case_hash, code_fingerprint, tables_fingerprint, versions
     content = {k: v for k, v in case.items() if k not in ("index", "tables")}
-    return case_hash(content, _versions().get("nasp_drake"), code_fingerprint(), tables_fingerprint(case["tables"]))
+    return case_hash(content, versions().get("nasp_drake"), code_fingerprint(), tables_fingerprint(case["tables"]))
 
 
 def run_case(case: dict) -> dict:
     """One perturbed ascent on the fast path (picklable: runs in worker processes or on Dask)."""
-    from nasp_drake.decision import Decision
+    from nasp_drake.gnc.decision import Decision
     from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 
     decision = Decision(**case["decision"])
@@ -250,9 +249,9 @@ def main(argv=None):
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
 
-    from nasp_drake.decision import Decision, nominal_decision
-    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
-    from .executor import make_executor
+    from nasp_drake.gnc.decision import Decision, nominal_decision
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
+    from nasp_drake.runtime.executor import make_executor
 
     try:
         if (args.param is None) == (args.monte_carlo is None):
@@ -391,12 +390,12 @@ def main(argv=None):
         fig.tight_layout()
         fig.savefig(out / "monte_carlo.png", dpi=120)
         plt.close(fig)
-    from nasp_drake.optimize import _fingerprints, _versions
+    from nasp_drake.runtime.records import fingerprints, versions
     (out / "run.json").write_text(json.dumps({"argv": sys.argv if argv is None else argv, "seed": args.seed,
                                               "decision": base["decision"], "launch_time_s": launch_time,
-                                              "distributions": dists, "summary": summary, "versions": _versions(),
+                                              "distributions": dists, "summary": summary, "versions": versions(),
                                               "failure_rule": args.failure_rule, "duration_s": args.duration,
-                                              "code_fingerprint": _fingerprints(tables),
+                                              "code_fingerprint": fingerprints(tables),
                                               "started_unix": started, "finished_unix": time.time()}, indent=2,
                                              default=float) + "\n")
     if not args.quiet:

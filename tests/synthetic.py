@@ -5,9 +5,9 @@ The shapes are smooth and of the winged-cone's order of magnitude; none of it is
 
 import numpy as np
 
-from nasp_drake.vehicle.aerodynamics import AERO_TABLES
-from nasp_drake.vehicle.data import VehicleData
-from nasp_drake.vehicle.tables import TABLE_AXES, GridTable, TableBank
+from nasp_drake.model.vehicle.aerodynamics import AERO_TABLES
+from nasp_drake.model.vehicle.data import VehicleData
+from nasp_drake.model.vehicle.tables import TABLE_AXES, GridTable, TableBank
 
 DEG = np.pi / 180
 MACH = np.array([0.3, 0.9, 2.0, 10.0, 24.2])
@@ -55,7 +55,7 @@ def synthetic_vehicle() -> VehicleData:
 
 def write_synthetic_table_dir(path):
     """The synthetic vehicle as CSV files, for tests of the loaders and the command line."""
-    from nasp_drake.vehicle.tables import MASS_COLUMNS, save_grid_table
+    from nasp_drake.model.vehicle.tables import MASS_COLUMNS, save_grid_table
 
     vehicle = synthetic_vehicle()
     for table in synthetic_tables().values():

@@ -11,7 +11,7 @@ import pytest
 
 from pathlib import Path
 
-from nasp_drake.decision import Decision, nominal_decision
+from nasp_drake.gnc.decision import Decision, nominal_decision
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate
 
 pytestmark = pytest.mark.slow
@@ -25,7 +25,7 @@ KNOWN_LIMIT = pytest.mark.xfail(
 
 @pytest.fixture(scope="module")
 def vehicle():
-    from nasp_drake.vehicle.data import load_vehicle
+    from nasp_drake.model.vehicle.data import load_vehicle
     return load_vehicle()
 
 

@@ -12,16 +12,9 @@ import numba
 import numpy as np
 import pytest
 
-from nasp_drake.environment import _us76_upper
-from nasp_drake.environment.atmosphere import (
-    H_BASE,
-    R0,
-    US76State,
-    us76,
-    us76_full_kernel,
-    us76_kernel,
-    us76_molecular_weight,
-)
+from nasp_drake.model.environment import _us76_upper
+from nasp_drake.model.environment.atmosphere import (H_BASE, R0, US76State, us76, us76_full_kernel, us76_kernel,
+                                                     us76_molecular_weight)
 
 # Geometric altitude [km]: T [K], P [Pa], rho [kg/m^3], C_s [m/s] from the standard's
 # Table I (SI, geometric altitude). None: not used (not sure enough of the printed value).

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake import budget as B
-from nasp_drake.environment.earth import G0, OMEGA_EARTH
-from nasp_drake.vehicle import model as M
+from nasp_drake.model import budget as B
+from nasp_drake.model.environment.earth import G0, OMEGA_EARTH
+from nasp_drake.model.vehicle import model as M
 from synthetic import synthetic_vehicle
 
 DEG = math.pi / 180
@@ -65,7 +65,7 @@ def test_rates_sum_to_the_speed_derivatives(seed):
     u[M.U_THRUST_ELEVATION] = 10 * DEG
     env, loads, xdot = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(M.X_SIZE)
     M.environment_kernel(x, params, env)
-    from nasp_drake.vehicle.bundle import new_aero_point
+    from nasp_drake.model.vehicle.bundle import new_aero_point
     M.plant_derivatives(x, u, env, params, vehicle.bundle, new_aero_point(), loads, xdot)
     assert loads[M.L_THRUST] > 0
     out = np.empty(B.B_SIZE)
@@ -99,7 +99,7 @@ def test_summary_closes_on_an_exact_budget():
 
 
 def _example_run(path, duration_s, trajectory=False):
-    from nasp_drake.decision import Decision
+    from nasp_drake.gnc.decision import Decision
     from nasp_drake.simulation.evaluate import AscentScenario
     from nasp_drake.simulation.runner import simulate
 

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from nasp_drake.vehicle import bundle as V
-from nasp_drake.vehicle.tables import CLAMP, LINEAR_ABOVE, LINEAR_LIMITED, TableBank, TableError, locate, locate_hinted
+from nasp_drake.model.vehicle import bundle as V
+from nasp_drake.model.vehicle.tables import (CLAMP, LINEAR_ABOVE, LINEAR_LIMITED, TableBank, TableError, locate,
+                                             locate_hinted)
 from synthetic import synthetic_tables
 
 DEG = np.pi / 180
@@ -67,8 +68,8 @@ def test_the_vehicle_is_loaded_once_per_process_and_again_after_an_edit(tmp_path
     import os
     import pickle
 
-    from nasp_drake.problem import AscentProblem
-    from nasp_drake.vehicle.data import cached_vehicle
+    from nasp_drake.campaign.problem import AscentProblem
+    from nasp_drake.model.vehicle.data import cached_vehicle
     from synthetic import write_synthetic_table_dir
 
     write_synthetic_table_dir(tmp_path)

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from nasp_drake.decision import launch_heading, nominal_decision
-from nasp_drake.flight_state import InitialConditions, initial_state
+from nasp_drake.gnc.decision import launch_heading, nominal_decision
+from nasp_drake.model.flight_state import InitialConditions, initial_state
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_ascent_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-from nasp_drake.simulation.termination import termination_limits
+from nasp_drake.outcome.termination import termination_limits
 from synthetic import synthetic_vehicle
 
 VEHICLE = synthetic_vehicle()

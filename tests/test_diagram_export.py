@@ -36,7 +36,7 @@ def _source_of(diagram, system, input_name):
 
 
 def test_the_stages_pass_typed_signals_in_the_order_of_fig_7_5(tmp_path):
-    from nasp_drake.decision import nominal_decision
+    from nasp_drake.gnc.decision import nominal_decision
     from nasp_drake.simulation.builders import build_ascent_diagram
     from nasp_drake.simulation.runner import load_tables
     from nasp_drake.systems.gnc import GncSignals
@@ -62,7 +62,7 @@ def test_gnc_signals_name_every_slot_of_the_layouts():
 
     from nasp_drake.gnc import layout as C
     from nasp_drake.systems.gnc import GncSignals
-    from nasp_drake.vehicle import model as M
+    from nasp_drake.model.vehicle import model as M
 
     u, c = np.arange(M.U_SIZE, dtype=float), 100.0 + np.arange(C.C_SIZE)
     s = GncSignals(u, c)

@@ -1,10 +1,10 @@
-"""python -m nasp_drake.drake_profile: the per-step breakdown of the Drake path adds up and counts real work."""
+"""python -m nasp_drake.measure.drake_profile: the per-step breakdown of the Drake path adds up and counts real work."""
 
 import json
 
 import pytest
 
-from nasp_drake import drake_profile
+from nasp_drake.measure import drake_profile
 
 
 def test_breakdown_of_a_short_ascent_adds_up(capsys):
@@ -25,13 +25,13 @@ def test_the_framework_floor_runs_the_same_diagram_with_no_kernel_at_all():
     move over 20 steps, and every kernel of the systems and the termination check were replaced."""
     import numpy as np
 
-    from nasp_drake.benchmarks import _example_decision
+    from nasp_drake.measure.benchmarks import _example_decision
     from nasp_drake.simulation.builders import build_ascent_diagram
     from nasp_drake.simulation.evaluate import AscentScenario
     from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-    from nasp_drake.vehicle import model as M
-    from nasp_drake.vehicle.data import load_vehicle
-    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
+    from nasp_drake.model.vehicle import model as M
+    from nasp_drake.model.vehicle.data import load_vehicle
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
 
     vehicle = load_vehicle(DEFAULT_TABLE_DIR)
     decision, scenario = _example_decision(), AscentScenario()

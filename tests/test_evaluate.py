@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate, evaluate_batch
 from synthetic import synthetic_vehicle
 
@@ -61,7 +61,7 @@ def test_falling_back_above_60_km_ends_the_ascent_on_energy():
     target (not in Table 5.11: such a run would otherwise end on an alpha limit on its way down)."""
     import numpy as np
 
-    from nasp_drake.simulation import termination as T
+    from nasp_drake.outcome import termination as T
     from nasp_drake.simulation.evaluate import AscentScenario
 
     limits = AscentScenario().limits()

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nasp_drake.decision import nominal_decision
-from nasp_drake.problem import AscentProblem
+from nasp_drake.gnc.decision import nominal_decision
+from nasp_drake.campaign.problem import AscentProblem
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate, evaluate_batch
 from synthetic import synthetic_vehicle, write_synthetic_table_dir
 
@@ -33,7 +33,7 @@ def test_a_run_that_breaks_a_table_8_6_limit_is_failed(vehicle):
     import dataclasses
 
     from nasp_drake.simulation import evaluate as E
-    from nasp_drake.simulation.termination import REASONS
+    from nasp_drake.outcome.termination import REASONS
     base = AscentScenario(duration_s=20.0, failure_rule="thesis")
     flown = evaluate(nominal_decision(), base, vehicle)
     code = {v: k for k, v in REASONS.items()}[flown.termination_reason]
@@ -84,8 +84,8 @@ def test_the_digitize_report_says_which_extra_it_needs(monkeypatch):
 def test_the_lateral_mock_run_on_the_tm_data_reaches_orbit_or_is_an_error():
     """The t0 = 0 mock run (thesis 8.3.1) on the digitized tables: the Table 8.13 centre fails (known pitch
     divergence, see test_acceptance), which is an error naming the way out; the example vector reaches orbit."""
-    from nasp_drake import optimize as O
-    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
+    from nasp_drake.campaign import optimizer as O
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
     example = Path(__file__).resolve().parents[1] / "examples" / "decision_t0_0_reaches_orbit.json"
     try:
         raan = O.target_raan_from_mock_run(AscentScenario(), DEFAULT_TABLE_DIR)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from numba import njit
 
-from nasp_drake import flight_state as S
-from nasp_drake import frames as F
-from nasp_drake import orbit as O
-from nasp_drake.environment.earth import OMEGA_EARTH, R_EARTH_MEAN
+from nasp_drake.model import flight_state as S
+from nasp_drake.model import frames as F
+from nasp_drake.model import orbit as O
+from nasp_drake.model.environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 
 RNG = np.random.default_rng(5122022)
 

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake import frames as F
-from nasp_drake.environment.earth import OMEGA_EARTH
+from nasp_drake.model import frames as F
+from nasp_drake.model.environment.earth import OMEGA_EARTH
 
 RNG = np.random.default_rng(20220301)
 

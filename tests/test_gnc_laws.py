@@ -5,15 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake.frames import C_A_B, C_TG_AG, C_V_TG
+from nasp_drake.model.frames import C_A_B, C_TG_AG, C_V_TG
 from nasp_drake.gnc import layout as C
 from nasp_drake.gnc.attitude import body_rate_command, indi_increment, limit_command, pull_up_max_step
 from nasp_drake.gnc.chain import phase_for
 from nasp_drake.gnc.guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates,
                                      velocity_virtual_control)
 from nasp_drake.gnc.trim import trim_increment, tvc_pitch_effectiveness
-from nasp_drake.vehicle.heating import dynamic_pressure, stagnation_heat_flux
-from nasp_drake.vehicle.propulsion import thrust_force_moment
+from nasp_drake.model.vehicle.heating import dynamic_pressure, stagnation_heat_flux
+from nasp_drake.model.vehicle.propulsion import thrust_force_moment
 
 DEG = math.pi / 180
 

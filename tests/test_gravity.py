@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from nasp_drake.environment import (J2_EARTH, MU_EARTH, R_EARTH_MEAN, R_J2_REFERENCE,
-                                    gravity_acceleration, gravity_potential)
+from nasp_drake.model.environment import (J2_EARTH, MU_EARTH, R_EARTH_MEAN, R_J2_REFERENCE, gravity_acceleration,
+                                          gravity_potential)
 
 
 def _random_positions(n, seed=1):

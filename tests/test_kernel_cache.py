@@ -8,7 +8,7 @@ from pathlib import Path
 import numba
 
 import nasp_drake
-from nasp_drake import _kernel_cache as K
+from nasp_drake.runtime import kernel_cache as K
 
 REPO = Path(nasp_drake.__file__).resolve().parents[1]
 
@@ -39,7 +39,7 @@ def test_the_key_covers_kernels_and_what_they_import_but_not_the_command_line(tm
 def test_the_package_key_includes_the_modules_kernels_read_constants_from():
     names = {p.relative_to(REPO).as_posix() for p in K.kernel_sources()}
     assert {"nasp_drake/simulation/fast.py", "nasp_drake/gnc/chain.py", "nasp_drake/gnc/layout.py",
-            "nasp_drake/vehicle/model.py", "nasp_drake/mission.py"} <= names
+            "nasp_drake/model/vehicle/model.py", "nasp_drake/model/mission.py", "nasp_drake/runtime/jit.py"} <= names
     assert "nasp_drake/simulate.py" not in names and "nasp_drake/optimize.py" not in names
 
 
@@ -64,7 +64,7 @@ def test_import_points_numba_at_the_folder_of_the_current_sources(tmp_path):
 def test_compiled_kernels_land_in_the_keyed_folder(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["NASP_DRAKE_CACHE"] = str(tmp_path)
-    code = ("import numpy as np; from nasp_drake.simulation.termination import termination_code, termination_limits;"
+    code = ("import numpy as np; from nasp_drake.outcome.termination import termination_code, termination_limits;"
             "x = np.ones(14); x[13] = 1e5; print(termination_code(0.0, x, 10.0, 0.0, termination_limits()))")
     assert _import_in_fresh_interpreter(env, code) == "0"
     folder = tmp_path / f"numba-{K.source_hash()}"

@@ -1,4 +1,4 @@
-"""The two rules of the kernels compiled without reference counting (nasp_drake.jit), and that they are the hot loop.
+"""The two rules of the kernels compiled without reference counting (nasp_drake.runtime.jit), and that they are the hot loop.
 
 Rule 1 (no allocation) is numba's own check: an allocation fails to compile without the runtime
 (asserted below, so a numba release that stopped checking would be noticed). Rule 2 (no array
@@ -16,7 +16,7 @@ import pytest
 from numba import core, njit
 
 import nasp_drake
-from nasp_drake import jit
+from nasp_drake.runtime import jit
 
 PACKAGE = Path(nasp_drake.__file__).resolve().parent
 
@@ -34,14 +34,14 @@ def _kernel_functions():
 
 def test_the_private_numba_option_is_named_in_one_place():
     users = [str(p.relative_to(PACKAGE.parent)) for p in PACKAGE.rglob("*.py") if "_nrt" in p.read_text(encoding="utf-8")]
-    assert users == ["nasp_drake/jit.py"]
+    assert users == ["nasp_drake/runtime/jit.py"]
     assert jit.KERNEL_OPTIONS == {"cache": True, "_nrt": False}
 
 
 def test_hot_loop_functions_are_kernels():
     names = {(str(p), n.name) for p, n in _kernel_functions()}
     for expected in [("nasp_drake/simulation/fast.py", "closed_loop_steps"), ("nasp_drake/simulation/fast.py", "rk4_step"),
-                     ("nasp_drake/gnc/chain.py", "gnc_update"), ("nasp_drake/vehicle/model.py", "vehicle_loads"),
+                     ("nasp_drake/gnc/chain.py", "gnc_update"), ("nasp_drake/model/vehicle/model.py", "vehicle_loads"),
                      ("nasp_drake/gnc/attitude.py", "indi_increment_into")]:
         assert expected in names
     assert len(names) > 80
@@ -77,10 +77,10 @@ def test_an_allocating_kernel_does_not_compile():
 
 def test_kernel_entry_points_of_the_drake_systems_return_no_array():
     from nasp_drake.simulation.builders import build_ascent_diagram
-    from nasp_drake.decision import nominal_decision
+    from nasp_drake.gnc.decision import nominal_decision
     from nasp_drake.gnc.settings import GncSettings
-    from nasp_drake.vehicle.data import cached_vehicle
-    from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR
+    from nasp_drake.model.vehicle.data import cached_vehicle
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
 
     vehicle = cached_vehicle(DEFAULT_TABLE_DIR)
     build_ascent_diagram(vehicle, vehicle.params(0.0), nominal_decision().gnc(GncSettings()))

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from nasp_drake import launch_window as W
-from nasp_drake.environment.earth import G0
+from nasp_drake.model import node_change as W
+from nasp_drake.model.environment.earth import G0
 
 
 def test_node_shift_is_the_earth_rotation():

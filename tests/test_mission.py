@@ -5,18 +5,18 @@ import math
 
 import pytest
 
-from nasp_drake import mission
-from nasp_drake.environment.earth import MU_EARTH, R_EARTH_MEAN
-from nasp_drake.flight_state import InitialConditions, ground_heading_for_inclination
-from nasp_drake.environment.earth import OMEGA_EARTH
-from nasp_drake.gnc import objectives as J
+from nasp_drake.model import mission
+from nasp_drake.model.environment.earth import MU_EARTH, R_EARTH_MEAN
+from nasp_drake.model.flight_state import InitialConditions, ground_heading_for_inclination
+from nasp_drake.model.environment.earth import OMEGA_EARTH
+from nasp_drake.outcome import objectives as J
 from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.reference import TARGET_CIRCULAR_SPEED, HeadingLaw
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.runner import PlantCheck, scenario_with_masses
-from nasp_drake.simulation.termination import (T_ALPHA_MAX, T_ALPHA_MIN, T_ALTITUDE_MAX, T_ALTITUDE_MIN, T_MASS_MIN,
-                                               T_TIME_MAX, termination_limits)
-from nasp_drake.vehicle.aerodynamics import CANARD_MACH_LIMIT
+from nasp_drake.outcome.termination import (T_ALPHA_MAX, T_ALPHA_MIN, T_ALTITUDE_MAX, T_ALTITUDE_MIN, T_MASS_MIN,
+                                            T_TIME_MAX, termination_limits)
+from nasp_drake.model.vehicle.aerodynamics import CANARD_MACH_LIMIT
 
 M = mission.MISSION
 

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake import orbit as O
-from nasp_drake.environment.earth import G0, MU_EARTH, R_EARTH_MEAN
-from nasp_drake.gnc import objectives as J
-from nasp_drake.simulation import termination as T
+from nasp_drake.model import orbit as O
+from nasp_drake.model.environment.earth import G0, MU_EARTH, R_EARTH_MEAN
+from nasp_drake.outcome import objectives as J
+from nasp_drake.outcome import termination as T
 
 DEG = math.pi / 180.0
 R120 = R_EARTH_MEAN + 120.0e3

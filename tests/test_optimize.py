@@ -8,8 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake.optimize import main, non_dominated, select_individuals
-from nasp_drake.problem import AscentProblem, resolve_bounds
+from nasp_drake.campaign.pareto import non_dominated, select_individuals
+from nasp_drake.optimize import main
+from nasp_drake.campaign.problem import AscentProblem, resolve_bounds
 from synthetic import write_synthetic_table_dir
 
 
@@ -66,7 +67,7 @@ def test_ctrl_c_in_a_batch_generation_leaves_a_resumable_checkpoint(tmp_path, ta
     import os
     import signal
 
-    import nasp_drake.problem as P
+    import nasp_drake.campaign.problem as P
     real, calls = P.evaluate_batch, []
 
     def batch_then_press_ctrl_c(*a, **k):
@@ -93,7 +94,7 @@ def test_ctrl_c_stops_within_an_ascent_and_leaves_a_resumable_checkpoint(tmp_pat
     import os
     import signal
 
-    import nasp_drake.problem as P
+    import nasp_drake.campaign.problem as P
     real, calls = P.evaluate, []
 
     def evaluate_then_press_ctrl_c(*a, **k):
@@ -143,21 +144,22 @@ def test_resume_refuses_flags_that_would_change_the_stored_run(tmp_path, tables,
 
 
 def test_front_holds_distinct_feasible_individuals_and_the_selection_never_repeats_one():
-    from nasp_drake.optimize import pareto_front
+    from nasp_drake.campaign.pareto import pareto_front
     names = ["g"]
     table = pd.DataFrame({"g": [1.0, 1.0, 2.0, 3.0, 4.0], "f1": [0.3, 0.3, 0.2, 1.0, 0.25],
                           "f2": [0.1, 0.1, 0.2, 1.0, 0.05], "failed": [False, False, False, True, True]})
     front = pareto_front(table, names)
     assert list(front["g"]) == [2.0, 1.0]  # the duplicate once, the failed ones (even a "better" one) never
     chosen = select_individuals(table, names)
-    assert chosen["efficient"]["g"] == 2.0 and chosen["accurate"]["g"] == 1.0 and chosen["balanced"] == "efficient"
+    # two members: no interior knee; the balanced choice is the most accurate end (the report's selection rule)
+    assert chosen["efficient"]["g"] == 2.0 and chosen["accurate"]["g"] == 1.0 and chosen["balanced"] == "accurate"
     single = select_individuals(table.iloc[[0, 1, 3]], names)
     assert single["efficient"]["g"] == 1.0 and single["accurate"] == single["balanced"] == "efficient"
     assert select_individuals(table[table["failed"]], names) == {}
 
 
 def test_a_failing_mock_run_is_an_error_that_says_how_to_give_the_raan(tables):
-    from nasp_drake import optimize as O
+    from nasp_drake.campaign import optimizer as O
     from nasp_drake.simulation.evaluate import AscentScenario
     # the real mock run on real tables ends on the alpha limit; here the same outcome on a short
     # scenario: 20 s cannot reach 120 km, so the mock run does not reach orbit

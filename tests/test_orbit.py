@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake import orbit as O
-from nasp_drake.environment.earth import MU_EARTH, R_EARTH_MEAN
+from nasp_drake.model import orbit as O
+from nasp_drake.model.environment.earth import MU_EARTH, R_EARTH_MEAN
 
 RNG = np.random.default_rng(306)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import nasp_drake
-from nasp_drake.vehicle.tables import PACKAGED_TABLE_DIR, SOURCE_TABLE_DIR, TABLE_AXES, default_table_dir
+from nasp_drake.model.vehicle.tables import PACKAGED_TABLE_DIR, SOURCE_TABLE_DIR, TABLE_AXES, default_table_dir
 
 REPO = Path(nasp_drake.__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nasp_drake.decision import Decision
+from nasp_drake.gnc.decision import Decision
 from nasp_drake.gnc import layout as C
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_ascent_diagram
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-from nasp_drake.vehicle import model as M
-from nasp_drake.vehicle.data import cached_vehicle
+from nasp_drake.model.vehicle import model as M
+from nasp_drake.model.vehicle.data import cached_vehicle
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "decision_t0_0_reaches_orbit.json"
 SEGMENT_STEPS = 120  # 12 s of flight from each start
@@ -40,7 +40,7 @@ def ascent():
 
 
 def _mach(vehicle, params, x, u):
-    from nasp_drake.vehicle.bundle import new_aero_point
+    from nasp_drake.model.vehicle.bundle import new_aero_point
     env, loads = np.empty(M.E_SIZE), np.empty(M.L_SIZE)
     M.environment_kernel(x, params, env)
     M.vehicle_loads(x, u, env, params, vehicle.bundle, new_aero_point(), loads)

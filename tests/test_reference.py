@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake import flight_state as S
-from nasp_drake import orbit as O
-from nasp_drake.environment.earth import OMEGA_EARTH, R_EARTH_MEAN
+from nasp_drake.model import flight_state as S
+from nasp_drake.model import orbit as O
+from nasp_drake.model.environment.earth import OMEGA_EARTH, R_EARTH_MEAN
 from nasp_drake.gnc import reference as R
 
 DEG = math.pi / 180.0

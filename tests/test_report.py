@@ -6,9 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake import refine as R
-from nasp_drake import report
-from nasp_drake.decision import LONGITUDINAL_NAMES
+from nasp_drake import refine as refine_command
+from nasp_drake import report as report_command
+from nasp_drake.campaign import refine as R
+from nasp_drake.campaign import report
+from nasp_drake.gnc.decision import LONGITUDINAL_NAMES
 
 EXAMPLE = "examples/decision_t0_0_reaches_orbit.json"
 
@@ -72,7 +74,7 @@ def test_report_of_a_launch_time_without_feasible_individuals(tmp_path):
 
 def test_report_refuses_a_folder_without_runs(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
-        report.main([str(tmp_path)])
+        report_command.main([str(tmp_path)])
     assert exc.value.code == 2
     assert "holds no run" in capsys.readouterr().err
 
@@ -193,7 +195,7 @@ def test_report_flies_the_selected_individual_and_its_budget_closes(tmp_path):
 ])
 def test_refine_refuses_bad_settings_with_one_line(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as exit_info:
-        R.main([str(tmp_path)] + args)
+        refine_command.main([str(tmp_path)] + args)
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
@@ -201,8 +203,8 @@ def test_refine_refuses_bad_settings_with_one_line(tmp_path, capsys, args, messa
 
 def test_refine_refuses_a_folder_without_runs(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_info:
-        R.main([str(tmp_path / "none")])
+        refine_command.main([str(tmp_path / "none")])
     assert exit_info.value.code == 2 and "no such directory" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        R.main([str(tmp_path)])
+        refine_command.main([str(tmp_path)])
     assert "holds no run" in capsys.readouterr().err

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.gnc import layout as C
 from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.guidance import alpha_indi
@@ -118,7 +118,8 @@ def test_trim_allocation_minimises_cosine_loss_plus_trim_drag():
 
 
 def test_optimiser_takes_the_control_law_and_the_masses():
-    from nasp_drake.optimize import OptimizeError, _parse, config_from_args, run_masses, validate_config
+    from nasp_drake.campaign.optimizer import OptimizeError, config_from_args, run_masses, validate_config
+    from nasp_drake.optimize import _parse
 
     small = ["--population", "8", "--generations", "1"]
     parser, args = _parse(["--out", "x", "--control-law", "thesis", "--take-off-mass-kg", "133800",

@@ -14,8 +14,9 @@ import pytest
 distributed = pytest.importorskip("distributed")
 pg = pytest.importorskip("pygmo")
 
-from nasp_drake import optimize, scaleout  # noqa: E402
-from nasp_drake.problem import AscentProblem  # noqa: E402
+from nasp_drake import optimize  # noqa: E402
+from nasp_drake.campaign import dask_bfe, optimizer, scaleout  # noqa: E402
+from nasp_drake.campaign.problem import AscentProblem  # noqa: E402
 from nasp_drake.simulation.evaluate import AscentScenario  # noqa: E402
 from synthetic import write_synthetic_table_dir  # noqa: E402
 
@@ -35,9 +36,9 @@ def cluster(n, processes=False):
 def evolve(tables, evaluator, generations=2, size=8, seed=3):
     """moead_gen on the short scenario; (final objectives, recorded termination reasons)."""
     prob = pg.problem(AscentProblem(SHORT, table_dir=tables))
-    pop = pg.population(prob, size=size, b=scaleout.population_bfe(prob, evaluator), seed=seed)
+    pop = pg.population(prob, size=size, b=dask_bfe.population_bfe(prob, evaluator), seed=seed)
     algo = pg.algorithm(pg.moead_gen(gen=1, neighbours=4, seed=seed))
-    scaleout.attach(algo, pop, evaluator)
+    dask_bfe.attach(algo, pop, evaluator)
     for _ in range(generations):
         pop = algo.evolve(pop)
     udp = pop.problem.extract(AscentProblem)
@@ -48,15 +49,15 @@ def evolve(tables, evaluator, generations=2, size=8, seed=3):
 def test_same_front_in_process_and_on_one_and_two_workers(tables):
     f_here, reasons_here = evolve(tables, None)
     with cluster(1) as cl, distributed.Client(cl) as client:
-        scaleout.register_worker_setup(client, 1, (str(tables),))
-        f_one, reasons_one = evolve(tables, scaleout.DaskBatchEvaluator(client))
+        dask_bfe.register_worker_setup(client, 1, (str(tables),))
+        f_one, reasons_one = evolve(tables, dask_bfe.DaskBatchEvaluator(client))
     with cluster(2) as cl, distributed.Client(cl) as client:
-        scaleout.register_worker_setup(client, 1, (str(tables),))
-        evaluator = scaleout.DaskBatchEvaluator(client, chunk_size=3)
+        dask_bfe.register_worker_setup(client, 1, (str(tables),))
+        evaluator = dask_bfe.DaskBatchEvaluator(client, chunk_size=3)
         assert evaluator.chunks(8) == [(0, 3), (3, 6), (6, 8)]
-        before = client.run(scaleout.worker_stats)
+        before = client.run(dask_bfe.worker_stats)
         f_two, reasons_two = evolve(tables, evaluator)
-        after = client.run(scaleout.worker_stats)
+        after = client.run(dask_bfe.worker_stats)
     np.testing.assert_array_equal(f_here, f_one)
     np.testing.assert_array_equal(f_here, f_two)
     assert reasons_here == reasons_one == reasons_two  # outcomes recorded on the population's problem
@@ -76,17 +77,17 @@ def test_a_worker_killed_mid_generation_loses_nothing(tables):
     problem = AscentProblem(dataclasses_replace(SHORT, duration_s=400.0), table_dir=tables)
     x = problem.lower + (problem.upper - problem.lower) * rng.random((16, len(problem.names)))
     expected = problem.batch_fitness(x)
-    scaleout.RESUBMISSIONS["count"] = 0
+    dask_bfe.RESUBMISSIONS["count"] = 0
     # the scheduler gives a chunk up at its first lost worker, so this evaluator's resubmission is what saves it
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), cluster(2, processes=True) as cl, \
             distributed.Client(cl) as client:
-        scaleout.register_worker_setup(client, 1, (str(tables),))
+        dask_bfe.register_worker_setup(client, 1, (str(tables),))
         deadline = time.time() + 600
-        while not all(s["warm_ups"] for s in client.run(scaleout.worker_stats).values()):
+        while not all(s["warm_ups"] for s in client.run(dask_bfe.worker_stats).values()):
             assert time.time() < deadline, "workers did not warm up"
             time.sleep(0.5)
         prob = pg.problem(problem)
-        evaluator = scaleout.DaskBatchEvaluator(client, chunk_size=2)
+        evaluator = dask_bfe.DaskBatchEvaluator(client, chunk_size=2)
         box = {}
         thread = threading.Thread(target=lambda: box.update(f=evaluator(prob, x.ravel())))
         thread.start()
@@ -100,7 +101,7 @@ def test_a_worker_killed_mid_generation_loses_nothing(tables):
         thread.join(600)
         assert victim not in client.scheduler_info()["workers"]
     np.testing.assert_array_equal(box["f"], expected)
-    assert scaleout.RESUBMISSIONS["count"] >= 1
+    assert dask_bfe.RESUBMISSIONS["count"] >= 1
 
 
 def dataclasses_replace(obj, **changes):
@@ -112,7 +113,7 @@ def dataclasses_replace(obj, **changes):
 def test_campaign_runs_fail_alone_and_resume(tmp_path, tables, monkeypatch):
     args = ["--population", "5", "--generations", "1", "--algorithm", "moead_gen", "--tables", str(tables), "--quiet"]
     assert optimize.main(["--out", str(tmp_path / "here"), "--seeds", "100", *args]) == 0
-    real_run_one = optimize.run_one
+    real_run_one = optimizer.run_one
 
     def flaky(config, t0, seed, run_dir, resume=False, evaluator=None):
         if seed == 200:
@@ -120,13 +121,13 @@ def test_campaign_runs_fail_alone_and_resume(tmp_path, tables, monkeypatch):
         return real_run_one(config, t0, seed, run_dir, resume=resume, evaluator=evaluator)
 
     parser, parsed = optimize._parse(["--out", str(tmp_path / "dask"), "--seeds", "100", "200", *args])
-    config, _ = optimize.config_from_args(parser, parsed)
+    config, _ = optimizer.config_from_args(parser, parsed)
     with cluster(2) as cl, distributed.Client(cl) as client:
-        monkeypatch.setattr(optimize, "run_one", flaky)
+        monkeypatch.setattr(optimizer, "run_one", flaky)
         assert scaleout.run_campaign(config, False, client) == 1
         done = tmp_path / "dask" / "t0_0s" / "seed_100"
         assert (done / "front.csv").exists() and not (tmp_path / "dask" / "t0_0s" / "seed_200" / "front.csv").exists()
-        monkeypatch.setattr(optimize, "run_one", real_run_one)
+        monkeypatch.setattr(optimizer, "run_one", real_run_one)
         stamp = (done / "front.csv").stat().st_mtime_ns
         assert scaleout.run_campaign(config, True, client) == 0
         assert (done / "front.csv").stat().st_mtime_ns == stamp  # a finished run is not run again
@@ -147,14 +148,14 @@ def test_moead_runs_as_dask_tasks_equal_the_in_process_run(tmp_path, tables):
 
 
 def test_evaluator_and_outcomes_pickle_plainly():
-    shared = scaleout.SharedOutcomes({b"k": 1})
+    shared = dask_bfe.SharedOutcomes({b"k": 1})
     assert copy.deepcopy(shared) is shared and type(pickle.loads(pickle.dumps(shared))) is dict
-    evaluator = scaleout.DaskBatchEvaluator(address="tcp://127.0.0.1:1", chunk_size=4)
+    evaluator = dask_bfe.DaskBatchEvaluator(address="tcp://127.0.0.1:1", chunk_size=4)
     clone = pickle.loads(pickle.dumps(evaluator))
     assert clone._client is None and clone.address == "tcp://127.0.0.1:1"
     assert clone.chunks(10) == [(0, 4), (4, 8), (8, 10)]
     with pytest.raises(ValueError, match="chunk_size must be at least 1"):
-        scaleout.DaskBatchEvaluator(address="tcp://127.0.0.1:1", chunk_size=0)
+        dask_bfe.DaskBatchEvaluator(address="tcp://127.0.0.1:1", chunk_size=0)
 
 
 def test_bad_scale_out_flags_get_a_one_line_error(tmp_path, tables, capsys):

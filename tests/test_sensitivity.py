@@ -7,11 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.simulation.evaluate import AscentScenario, evaluate
-from nasp_drake.vehicle.tables import DEFAULT_TABLE_DIR as _TABLES_DEFAULT
+from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR as _TABLES_DEFAULT
 from sensitivity import catalogue
-from sensitivity.executor import LocalExecutor
+from nasp_drake.runtime.executor import LocalExecutor
 from sensitivity.sweep import main, run_case, run_cases, sobol_indices, wilson_interval
 from synthetic import synthetic_vehicle, write_synthetic_table_dir
 
@@ -82,7 +82,7 @@ def test_monte_carlo_with_sobol_indices(tmp_path, tables):
 
 def test_dask_local_cluster_runs_the_same_case(tables):
     distributed = pytest.importorskip("distributed")
-    from sensitivity.executor import DaskExecutor
+    from nasp_drake.runtime.executor import DaskExecutor
     case = {"decision": dataclasses.asdict(nominal_decision()), "launch_time_s": 0.0, "tables": str(tables),
             "index": 0, "levels": {"bank": 0.25}}
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl, \

@@ -10,16 +10,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake.budget import BUDGET_NAMES
+from nasp_drake.model.budget import BUDGET_NAMES
 
-from nasp_drake.mission import MASS_PRESETS
+from nasp_drake.model.mission import MASS_PRESETS
 from nasp_drake.simulate import main
 from nasp_drake.simulation.trajectory import TRAJECTORY_COLUMNS
-from nasp_drake.vehicle.data import load_vehicle
+from nasp_drake.model.vehicle.data import load_vehicle
 from synthetic import synthetic_vehicle, write_synthetic_table_dir
 
 CLOSED_LOOP_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg",
-                       *BUDGET_NAMES)  # the delta-V budget so far (nasp_drake.budget)
+                       *BUDGET_NAMES)  # the delta-V budget so far (nasp_drake.model.budget)
 
 
 @pytest.fixture(scope="module")

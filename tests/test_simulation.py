@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 
-from nasp_drake.environment.earth import J2_EARTH, MU_EARTH, R_EARTH_MEAN, R_J2_REFERENCE
-from nasp_drake.environment.gravity import gravity_potential
-from nasp_drake.flight_state import InitialConditions, initial_state
-from nasp_drake.orbit import cartesian_to_kepler_array, kepler_to_cartesian_kernel, KEP_RAAN
+from nasp_drake.model.environment.earth import J2_EARTH, MU_EARTH, R_EARTH_MEAN, R_J2_REFERENCE
+from nasp_drake.model.environment.gravity import gravity_potential
+from nasp_drake.model.flight_state import InitialConditions, initial_state
+from nasp_drake.model.orbit import cartesian_to_kepler_array, kepler_to_cartesian_kernel, KEP_RAAN
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_open_loop_diagram
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-from nasp_drake.simulation.termination import termination_limits
-from nasp_drake.vehicle import model as M
-from nasp_drake.vehicle.bundle import new_aero_point
+from nasp_drake.outcome.termination import termination_limits
+from nasp_drake.model.vehicle import model as M
+from nasp_drake.model.vehicle.bundle import new_aero_point
 from synthetic import synthetic_vehicle
 
 VEHICLE = synthetic_vehicle()
@@ -44,7 +44,7 @@ def non_conservative_acceleration(x):
     env, loads = np.empty(M.E_SIZE), np.empty(M.L_SIZE)
     M.environment_kernel(x, PARAMS, env)
     M.vehicle_loads(x, NEUTRAL, env, PARAMS, VEHICLE.bundle, new_aero_point(), loads)
-    from nasp_drake.frames import matrix_from_quaternion
+    from nasp_drake.model.frames import matrix_from_quaternion
     f_b = loads[M.L_F_AERO:M.L_F_AERO + 3] + loads[M.L_F_THRUST:M.L_F_THRUST + 3]
     return matrix_from_quaternion(x[6:10]) @ f_b / x[M.X_MASS]
 
@@ -126,8 +126,8 @@ def test_torque_free_tumbling_conserves_angular_momentum_and_rotational_energy()
     """At 900 km the air is too thin to torque the vehicle; the rates are far from a principal axis."""
     x0 = orbit_state(900e3, rates=(0.1, 0.05, -0.08))
     _, log = propagate(x0, 200.0, dt=0.1, log_every=100)
-    from nasp_drake.frames import matrix_from_quaternion
-    from nasp_drake.vehicle.tables import mass_lookup
+    from nasp_drake.model.frames import matrix_from_quaternion
+    from nasp_drake.model.vehicle.tables import mass_lookup
     inertia = mass_lookup(VEHICLE.mass_table, 60000.0)[1:]
     h = np.array([matrix_from_quaternion(x[6:10]) @ (inertia * x[10:13]) for x in log[:, 1:]])
     energy = np.array([0.5 * np.sum(inertia * x[10:13] ** 2) for x in log[:, 1:]])

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nasp_drake.vehicle import tables as T
+from nasp_drake.model.vehicle import tables as T
 
 DEG = np.pi / 180
 MACHS = [0.3, 0.7, 0.9, 1.5, 2.5, 4.0, 6.0, 10.0, 15.0, 20.0, 24.2]

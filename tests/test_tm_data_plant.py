@@ -5,18 +5,18 @@ import math
 import numpy as np
 import pytest
 
-from nasp_drake.decision import nominal_decision
+from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.simulation.builders import build_open_loop_diagram
 from nasp_drake.simulation.evaluate import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
-from nasp_drake.simulation.termination import termination_limits
-from nasp_drake.vehicle import model as M
-from nasp_drake.vehicle.tables import TableError
+from nasp_drake.outcome.termination import termination_limits
+from nasp_drake.model.vehicle import model as M
+from nasp_drake.model.vehicle.tables import TableError
 
 
 @pytest.fixture(scope="module")
 def vehicle():
-    from nasp_drake.vehicle.data import load_vehicle
+    from nasp_drake.model.vehicle.data import load_vehicle
     try:
         return load_vehicle()
     except TableError as exc:  # the data issue is not finished on this checkout

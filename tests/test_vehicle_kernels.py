@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from nasp_drake.environment.earth import G0
-from nasp_drake.vehicle import aerodynamics as A
-from nasp_drake.vehicle import heating as H
-from nasp_drake.vehicle import propulsion as P
-from nasp_drake.vehicle.bundle import build_bundle, new_aero_point
-from nasp_drake.vehicle.tables import GridTable, TableBank
+from nasp_drake.model.environment.earth import G0
+from nasp_drake.model.vehicle import aerodynamics as A
+from nasp_drake.model.vehicle import heating as H
+from nasp_drake.model.vehicle import propulsion as P
+from nasp_drake.model.vehicle.bundle import build_bundle, new_aero_point
+from nasp_drake.model.vehicle.tables import GridTable, TableBank
 from synthetic import synthetic_tables
 
 DEG = np.pi / 180

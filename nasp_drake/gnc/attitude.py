@@ -9,7 +9,7 @@ from numba.types import CPointer, ExternalFunction, float64, void, voidptr
 from llvmlite.binding import add_symbol
 from numba.extending import get_cython_function_address
 
-from ..jit import kernel
+from ..runtime.jit import kernel
 
 
 @kernel
@@ -79,7 +79,7 @@ def _least_squares_c(b_ptr, rhs_ptr, out_ptr):
     """Minimum-norm least-squares solution out = pinv(b) rhs of the singular case (3x3, C order).
 
     np.linalg.pinv allocates, so it runs in a C function compiled with numba's runtime: the
-    kernels around it are compiled without it (nasp_drake.jit) and call it by its symbol.
+    kernels around it are compiled without it (nasp_drake.runtime.jit) and call it by its symbol.
     """
     b = carray(b_ptr, (3, 3))
     rhs = carray(rhs_ptr, 3)

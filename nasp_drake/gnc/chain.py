@@ -17,13 +17,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..jit import copy_into, kernel
+from ..runtime.jit import copy_into, kernel
 
-from ..flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING, FS_LATITUDE,
-                            FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH, flight_state_kernel)
-from ..vehicle import aerodynamics as A
-from ..vehicle import bundle as V
-from ..vehicle import model as M
+from ..model.flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
+                                  FS_LATITUDE, FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH,
+                                  flight_state_kernel)
+from ..model.vehicle import aerodynamics as A
+from ..model.vehicle import bundle as V
+from ..model.vehicle import model as M
 from . import layout as C
 from .attitude import (SolveScratch, body_rate_command_xyz, indi_increment_into, limit_command, new_solve_scratch,
                        pull_up_max_step, rcs_effectiveness, surface_effectiveness)

@@ -8,9 +8,9 @@ velocity, z down in the vertical plane, y to the right; F_V, F_gamma (positive u
 import math
 
 
-from ..jit import kernel
+from ..runtime.jit import kernel
 
-from ..vehicle.heating import CHAPMAN_C_SI
+from ..model.vehicle.heating import CHAPMAN_C_SI
 
 
 @kernel

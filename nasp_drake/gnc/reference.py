@@ -85,11 +85,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..jit import kernel
+from ..runtime.jit import kernel
 
-from ..environment.earth import OMEGA_EARTH, R_EARTH_MEAN
-from ..flight_state import ground_heading_for_inclination
-from ..mission import TARGET_INCLINATION_RAD, TARGET_SPEED_MS
+from ..model.environment.earth import OMEGA_EARTH, R_EARTH_MEAN
+from ..model.flight_state import ground_heading_for_inclination
+from ..model.mission import TARGET_INCLINATION_RAD, TARGET_SPEED_MS
 
 #: Eq 7.12 replaces the weighted derivative at flight-path-angle nodes below this value [rad].
 GAMMA_UNWEIGHTED_BELOW = math.radians(5.0)

@@ -89,7 +89,7 @@ longitudinally; docs/control_robustness.md):
 import math
 
 
-from ..jit import kernel
+from ..runtime.jit import kernel
 
 
 @kernel

@@ -3,7 +3,7 @@
 import math
 
 
-from ..jit import kernel
+from ..runtime.jit import kernel
 
 
 @kernel

@@ -6,10 +6,10 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Integrator, ZeroOrderHold
 
-from .. import budget as B
+from ..model import budget as B
 from ..systems.environment import EnvironmentSystem
 from ..systems.plant import VehiclePlant
-from ..vehicle import model as M
+from ..model.vehicle import model as M
 from .trajectory import trajectory_row
 
 #: period of the guidance, control and trim updates and of the actuator hold [s] (thesis 7.2.3)
@@ -130,7 +130,7 @@ class AscentDiagram(PlantDiagram):
         row["alpha_cmd_deg"] = math.degrees(cmd[C.C_ALPHA_CMD])
         row["bank_cmd_deg"] = math.degrees(cmd[C.C_BANK_CMD])
         if self.budget is not None:
-            from ..budget import BUDGET_NAMES
+            from ..model.budget import BUDGET_NAMES
             row.update(zip(BUDGET_NAMES, map(float, self.budget_integrals(context))))
         return row
 

@@ -16,17 +16,17 @@ import pandas as pd
 import numba
 from numba import njit, prange
 
-from ..decision import Decision, launch_heading
-from ..flight_state import InitialConditions, initial_state
+from ..gnc.decision import Decision, launch_heading
+from ..model.flight_state import InitialConditions, initial_state
 from ..gnc import layout as C
 from ..gnc.settings import GncSettings
-from ..gnc.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, TargetOrbit, ascent_objectives
-from ..mission import MISSION
-from ..vehicle import model as M
-from ..vehicle.bundle import new_aero_point
-from .. import budget as B
+from ..outcome.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, TargetOrbit, ascent_objectives
+from ..model.mission import MISSION
+from ..model.vehicle import model as M
+from ..model.vehicle.bundle import new_aero_point
+from ..model import budget as B
 from .fast import LOG_BUDGET, LOG_CMD, LOG_SIZE, LOG_T, LOG_U, LOG_X, MAX_SIZE, simulate_closed_loop
-from .termination import FALL_BACK_ALTITUDE_M, REASONS, termination_limits
+from ..outcome.termination import FALL_BACK_ALTITUDE_M, REASONS, termination_limits
 
 
 @dataclass(frozen=True)
@@ -104,13 +104,13 @@ class AscentResult:
     max_axial_acceleration_g0: float
     trajectory: pd.DataFrame | None = field(default=None, repr=False)
     failure_reason: str = ""  # gnc.objectives.FAILURE_REASONS name, "" if the run did not fail
-    #: delta-V budget of the flight (nasp_drake.budget.budget_summary: terms, totals, closure) [m/s]
+    #: delta-V budget of the flight (nasp_drake.model.budget.budget_summary: terms, totals, closure) [m/s]
     delta_v_budget: dict = field(default_factory=dict)
 
     @property
     def final_altitude_m(self) -> float:
         """Altitude of the final state above the mean sphere [m] (the environment's altitude)."""
-        from ..environment.earth import R_EARTH_MEAN
+        from ..model.environment.earth import R_EARTH_MEAN
         return float(np.linalg.norm(self.final_state[M.X_POSITION:M.X_POSITION + 3])) - R_EARTH_MEAN
 
     def summary(self) -> dict:
@@ -121,7 +121,7 @@ class AscentResult:
 
 def budget_of(x0, x, integrals, obj) -> dict:
     """The budget table of one flight: the integrals plus the circularisation of its objectives."""
-    from ..environment.earth import OMEGA_EARTH
+    from ..model.environment.earth import OMEGA_EARTH
     circ = obj.circularisation
     return B.budget_summary(integrals, x0, x, OMEGA_EARTH, circularisation_delta_v=(circ.delta_v if circ is not None else 0.0),
                             velocity_after_circularisation=(circ.velocity_I if circ is not None else None))
@@ -143,7 +143,7 @@ def _result(decision, scenario, code, steps, x, maxima, trajectory=None, budget=
 
 def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=False, log_every=10) -> AscentResult:
     """One ascent on the fast path; ``trajectory=True`` adds the decimated trajectory (simulate's columns)."""
-    from ..systems.plant import FC_SIZE, flight_condition
+    from ..model.flight_state import FC_SIZE, flight_condition
     from .trajectory import trajectory_row
 
     params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())

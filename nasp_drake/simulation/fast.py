@@ -9,7 +9,7 @@ chain.Evaluation): the per-step kernels allocate nothing.
 Log rows (``LOG_*`` layout): time, state (model.X_*), held actuator commands (model.U_*), G&C
 commands (layout.C_*), the delta-V budget so far (budget.B_*).
 
-The delta-V budget (nasp_drake.budget, thesis eqs 8.3-8.8) is integrated with the state: its rates
+The delta-V budget (nasp_drake.model.budget, thesis eqs 8.3-8.8) is integrated with the state: its rates
 are evaluated at the four RK4 stages from the same loads and combined with the same weights, as
 the Drake path integrates them with a Drake Integrator fed by the plant's delta_v_budget_rates port.
 """
@@ -21,15 +21,15 @@ import math
 import numpy as np
 from numba import njit
 
-from ..jit import copy_into, copy_into_row, kernel
+from ..runtime.jit import copy_into, copy_into_row, kernel
 
-from .. import budget as B
+from ..model import budget as B
 from ..gnc import layout as C
 from ..gnc.chain import gnc_update, new_evaluation, phase_for
-from ..vehicle import bundle as V
-from ..vehicle import model as M
-from .rk4 import rk4_combine, rk4_stage_state
-from .termination import RUNNING, termination_code
+from ..model.vehicle import bundle as V
+from ..model.vehicle import model as M
+from .integrator import rk4_combine, rk4_stage_state
+from ..outcome.termination import RUNNING, termination_code
 
 # log row layout
 LOG_T = 0
@@ -153,7 +153,7 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     evaluation of the next G&C instant, which then only adds the flight state.
 
     This function allocates the run's arrays (state, commands, log, scratch); the steps run in
-    :func:`closed_loop_steps`, compiled without reference counting (nasp_drake.jit).
+    :func:`closed_loop_steps`, compiled without reference counting (nasp_drake.runtime.jit).
     """
     x = x0.copy()
     u = u0.copy()

@@ -23,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..decision import Decision
-from ..mission import MISSION, mass_preset
+from ..gnc.decision import Decision
+from ..model.mission import MISSION, mass_preset
 from .evaluate import AscentResult, AscentScenario, _result, evaluate
-from .termination import REASONS, RUNNING, termination_limits
+from ..outcome.termination import REASONS, RUNNING, termination_limits
 
 PATHS = ("drake", "fast")
 PLANT_CHECKS = ("coast", "open-loop")
@@ -34,7 +34,7 @@ _CODES = {reason: code for code, reason in REASONS.items()}
 
 
 def scenario_with_masses(preset: str, **fields) -> AscentScenario:
-    """An AscentScenario with the take-off and empty mass of the named preset (nasp_drake.mission)."""
+    """An AscentScenario with the take-off and empty mass of the named preset (nasp_drake.model.mission)."""
     masses = mass_preset(preset)
     return AscentScenario(take_off_mass_kg=masses.take_off_mass_kg, empty_mass_kg=masses.empty_mass_kg, **fields)
 
@@ -42,7 +42,7 @@ def scenario_with_masses(preset: str, **fields) -> AscentScenario:
 def simulate(scenario: AscentScenario, decision: Decision, *, path: str = "fast", vehicle=None, table_dir=None,
              trajectory: bool = True, log_every: int = 10, progress=None) -> AscentResult:
     """One ascent of ``decision`` in ``scenario`` on the given path; ``vehicle`` defaults to the tables of
-    ``table_dir`` (default: nasp_drake.vehicle.tables.default_table_dir()).
+    ``table_dir`` (default: nasp_drake.model.vehicle.tables.default_table_dir()).
 
     ``log_every``: one trajectory row every N RK4 steps (and the last step). ``progress(done, total)``
     is called after every step of the Drake path.
@@ -50,7 +50,7 @@ def simulate(scenario: AscentScenario, decision: Decision, *, path: str = "fast"
     if path not in PATHS:
         raise ValueError(f"unknown simulation path {path!r}; accepted: {', '.join(PATHS)}")
     if not isinstance(decision, Decision):
-        raise TypeError(f"decision must be a nasp_drake.decision.Decision, got {type(decision).__name__}")
+        raise TypeError(f"decision must be a nasp_drake.gnc.decision.Decision, got {type(decision).__name__}")
     if int(log_every) != log_every or log_every < 1:
         raise ValueError(f"log_every must be a positive whole number of steps, got {log_every!r}")
     vehicle = vehicle if vehicle is not None else load_tables(table_dir)
@@ -151,8 +151,8 @@ class _UpdateInstantLog:
 
 def load_tables(table_dir=None):
     """The vehicle of ``table_dir`` (default: the discovered tables); a missing folder is a one-line TableError."""
-    from ..vehicle.data import load_vehicle
-    from ..vehicle.tables import default_table_dir, require_table_dir
+    from ..model.vehicle.data import load_vehicle
+    from ..model.vehicle.tables import default_table_dir, require_table_dir
 
     return load_vehicle(require_table_dir(default_table_dir() if table_dir is None else table_dir))
 
@@ -176,10 +176,10 @@ class PlantCheck:
 
     def initial_vector(self) -> np.ndarray:
         """14-element initial state."""
-        from ..environment.earth import MU_EARTH, R_EARTH_MEAN
-        from ..flight_state import InitialConditions, initial_state
-        from ..frames import quaternion_from_matrix
-        from ..orbit import kepler_to_cartesian_kernel
+        from ..model.environment.earth import MU_EARTH, R_EARTH_MEAN
+        from ..model.flight_state import InitialConditions, initial_state
+        from ..model.frames import quaternion_from_matrix
+        from ..model.orbit import kepler_to_cartesian_kernel
 
         if self.name == "coast":
             r, v = kepler_to_cartesian_kernel(R_EARTH_MEAN + self.coast_altitude_m, 0.0, self.coast_inclination_rad,
@@ -204,8 +204,8 @@ class PlantCheck:
 def simulate_plant_check(check: PlantCheck, *, vehicle=None, table_dir=None, log_every=10, progress=None):
     """Run ``check`` through the plant Diagram (engine off, surfaces neutral: thesis Table 8.4); returns the
     :class:`~nasp_drake.simulation.rk4.SimulationResult` with ``maxima`` (dict) added."""
-    from ..flight_state import InitialConditions
-    from ..vehicle import model as M
+    from ..model.flight_state import InitialConditions
+    from ..model.vehicle import model as M
     from .builders import build_open_loop_diagram
     from .rk4 import FixedStepRK4Simulator
 

@@ -14,11 +14,11 @@ import math
 
 import numpy as np
 
-from ..flight_state import (FS_ALTITUDE, FS_ANGLE_OF_ATTACK, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
-                            FS_INERTIAL_SPEED, FS_LATITUDE, FS_LONGITUDE, FS_SIDESLIP)
-from ..orbit import KEP_ECCENTRICITY, KEP_INCLINATION, KEP_RAAN, KEP_SEMI_MAJOR_AXIS, cartesian_to_kepler_array
-from ..systems.plant import FC_AXIAL_ACCELERATION, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_MACH
-from ..vehicle import model as M
+from ..model.flight_state import (FC_AXIAL_ACCELERATION, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_MACH, FS_ALTITUDE,
+                                  FS_ANGLE_OF_ATTACK, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
+                                  FS_INERTIAL_SPEED, FS_LATITUDE, FS_LONGITUDE, FS_SIDESLIP)
+from ..model.orbit import KEP_ECCENTRICITY, KEP_INCLINATION, KEP_RAAN, KEP_SEMI_MAJOR_AXIS, cartesian_to_kepler_array
+from ..model.vehicle import model as M
 
 TRAJECTORY_COLUMNS = (
     "t_s", "altitude_m", "latitude_deg", "longitude_deg", "velocity_inertial_ms", "velocity_ground_ms",

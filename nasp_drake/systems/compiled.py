@@ -11,7 +11,7 @@ and calls it directly: the same machine code, about half the call cost (measured
 from __future__ import annotations
 
 #: id of every entry point handed out -> (the entry point, the kernel's name); kept so that a profile can tell
-#: a compiled call from the Python around it (nasp_drake.drake_profile's framework floor)
+#: a compiled call from the Python around it (nasp_drake.measure.drake_profile's framework floor)
 _ENTRY_POINTS: dict[int, tuple[object, str]] = {}
 
 

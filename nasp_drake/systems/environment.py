@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..vehicle import model as M
+from ..model.vehicle import model as M
 from .compiled import entry_point
 
 

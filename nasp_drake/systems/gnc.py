@@ -27,8 +27,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..gnc import chain
 from ..gnc import layout as C
-from ..vehicle import model as M
-from ..vehicle.data import VehicleData
+from ..model.vehicle import model as M
+from ..model.vehicle.data import VehicleData
 from .compiled import entry_point
 
 

@@ -4,27 +4,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, ContinuousStateIndex, LeafSystem, ValueProducer
 
-from .. import budget as B
-from ..flight_state import FS_SIZE, flight_state_kernel
-from ..vehicle import model as M
-from ..vehicle.bundle import new_aero_point
-from ..vehicle.data import VehicleData
+from ..model import budget as B
+from ..model.flight_state import FC_SIZE, flight_condition
+from ..model.vehicle import model as M
+from ..model.vehicle.bundle import new_aero_point
+from ..model.vehicle.data import VehicleData
 from .compiled import entry_point
-
-# flight-condition vector: the flight_state FS_* layout followed by these
-FC_MACH, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_AXIAL_ACCELERATION, FC_SIZE = FS_SIZE, FS_SIZE + 1, FS_SIZE + 2, FS_SIZE + 3, FS_SIZE + 4
-
-
-def flight_condition(time, state, env, loads, params, out):
-    """Flight-condition vector (FS_* then FC_*) from the state and the loads of the same instant."""
-    angle = params[M.P_EARTH_ANGLE_AT_T0] + params[M.P_OMEGA_EARTH] * time
-    flight_state_kernel(state[M.X_POSITION:M.X_POSITION + 3], state[M.X_VELOCITY:M.X_VELOCITY + 3],
-                        state[M.X_QUAT:M.X_QUAT + 4], angle, params[M.P_OMEGA_EARTH], out)
-    out[FC_MACH] = loads[M.L_MACH]
-    out[FC_DYNAMIC_PRESSURE] = loads[M.L_DYNAMIC_PRESSURE]
-    out[FC_HEAT_FLUX] = loads[M.L_HEAT_FLUX]
-    out[FC_AXIAL_ACCELERATION] = loads[M.L_AXIAL_LOAD]
-
 
 class VehiclePlant(LeafSystem):
     """Rigid-body winged-cone vehicle: 14 continuous states, eqs 3.28 and 3.32 (model.py).
@@ -43,7 +28,7 @@ class VehiclePlant(LeafSystem):
         heat flux [W/m^2], axial acceleration [g0].
         ``loads`` (34): forces and moments in body axes and the flight loads (model.LOAD_NAMES).
         ``delta_v_budget_rates`` (10): rates [m/s^2] of the delta-V budget terms of thesis section 8.4
-        (nasp_drake.budget.budget_rates, budget.BUDGET_NAMES order) implied by these loads; the ascent
+        (nasp_drake.model.budget.budget_rates, budget.BUDGET_NAMES order) implied by these loads; the ascent
         Diagram integrates them with a Drake Integrator, in the same RK4 stages as the plant.
     """
 

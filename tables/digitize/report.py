@@ -62,7 +62,7 @@ def table_summary(name, specs):
 
 def symmetry():
     """Left vs right elevon: CD, CL, Cm should be equal, CY, Cl, Cn opposite (at equal deflections)."""
-    from nasp_drake.vehicle.tables import TableError, load_grid_table
+    from nasp_drake.model.vehicle.tables import TableError, load_grid_table
     rows = []
     for c, sign in (("CD", 1), ("CL", 1), ("Cm", 1), ("CY", -1), ("Cl", -1), ("Cn", -1)):
         try:

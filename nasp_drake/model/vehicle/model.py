@@ -1,0 +1,229 @@
+"""The vehicle plant model as kernels: environment sample, loads, and the 14-state derivative.
+
+State vector x (14), Drake's quaternion order:
+
+    ==========  =====  ==========================================================
+    X_POSITION  0:3    inertial position r_I [m]
+    X_VELOCITY  3:6    inertial velocity v_I [m/s]
+    X_QUAT      6:10   attitude quaternion [w, x, y, z] of C_I_B (frames docstring)
+    X_RATE      10:13  body rate of B w.r.t. I in body axes, [p, q, r] [rad/s]
+    X_MASS      13     vehicle mass [kg]
+    ==========  =====  ==========================================================
+
+Actuator vector u (9): U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD [rad],
+U_EQUIVALENCE_RATIO [-], U_THRUST_ELEVATION [rad], U_RCS_X, U_RCS_Y, U_RCS_Z (RCS moment
+coefficients, eq 6.47).
+
+Environment vector e (8, :func:`environment_kernel`): altitude above the mean sphere [m],
+US76 temperature [K], pressure [Pa], density [kg/m^3], speed of sound [m/s], J2 gravity in I [m/s^2].
+
+Derivatives: eq 3.28 (translation, forces rotated to I by C_I_B), eq 3.32 (quaternion
+kinematics in the [w, x, y, z] form, full-inertia Euler equations with products of inertia zero
+as the TM gives none), mass rate -T / (Isp g0) (eq 4.23). The air is at rest in the rotating
+frame: the airspeed is the ground velocity, and the rate derivatives (Cl_p ...) use the body
+rate relative to the rotating atmosphere, so a vehicle at rest on the ground feels no damping.
+"""
+
+import math
+
+from numba.extending import register_jitable
+
+from ...runtime.jit import kernel
+
+from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
+from ..environment.gravity import gravity_acceleration_xyz
+from .aerodynamics import (L_COEFF_OFFSET, C_D, C_L, C_PITCH, C_ROLL, C_Y, C_YAW, aero_forces_moments_scalar,
+                           aero_partial_coefficients, aero_total_coefficients)
+from .bundle import mass_properties
+from .heating import axial_load_factor, dynamic_pressure, stagnation_heat_flux
+from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_scalar
+
+X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE = 0, 3, 6, 10, 13, 14
+(U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD, U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION,
+ U_RCS_X, U_RCS_Y, U_RCS_Z, U_SIZE) = range(10)
+E_ALTITUDE, E_TEMPERATURE, E_PRESSURE, E_DENSITY, E_SPEED_OF_SOUND, E_GRAVITY, E_SIZE = 0, 1, 2, 3, 4, 5, 8
+
+# parameter vector
+(P_S_REF, P_B_REF, P_C_REF, P_COT_AFT_OF_MRC, P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH,
+ P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_SIZE) = range(12)
+
+# loads vector (all in SI; forces and moments in body axes, moments about the c.g.)
+(L_ALPHA, L_BETA, L_AIRSPEED, L_MACH, L_DYNAMIC_PRESSURE, L_HEAT_FLUX, L_AXIAL_LOAD, L_THRUST, L_MASS_FLOW,
+ L_X_CG, L_IXX, L_IYY, L_IZZ) = range(13)
+L_F_AERO, L_M_AERO, L_F_THRUST, L_M_THRUST, L_M_RCS, L_COEFF, L_SIZE = 13, 16, 19, 22, 25, 28, 34
+LOAD_NAMES = (
+    "alpha_rad", "beta_rad", "airspeed_ms", "mach", "dynamic_pressure_pa", "heat_flux_wm2", "axial_acceleration_g0",
+    "thrust_n", "mass_flow_kgs", "x_cg_m", "Ixx_kgm2", "Iyy_kgm2", "Izz_kgm2",
+    "aero_force_x_n", "aero_force_y_n", "aero_force_z_n", "aero_moment_x_nm", "aero_moment_y_nm", "aero_moment_z_nm",
+    "thrust_force_x_n", "thrust_force_y_n", "thrust_force_z_n", "thrust_moment_x_nm", "thrust_moment_y_nm",
+    "thrust_moment_z_nm", "rcs_moment_x_nm", "rcs_moment_y_nm", "rcs_moment_z_nm",
+    "CD", "CY", "CL", "Cl", "Cm", "Cn",
+)
+assert len(LOAD_NAMES) == L_SIZE
+assert L_COEFF == L_COEFF_OFFSET
+
+#: below this airspeed the aerodynamic angles and rate derivatives are not defined
+MIN_AIRSPEED = 1.0
+
+
+@kernel
+def environment_kernel(state, params, out):
+    """US76 atmosphere and J2 gravity at the vehicle (altitude above the mean sphere, thesis 4.1.1)."""
+    x, y, z = state[X_POSITION], state[X_POSITION + 1], state[X_POSITION + 2]
+    altitude = math.sqrt(x * x + y * y + z * z) - params[P_R_EARTH]
+    # the atmosphere is sampled inside its domain; leaving it is a termination condition
+    h = min(max(altitude, ALTITUDE_MIN_M), ALTITUDE_MAX_M)
+    t_k, p, rho, a = us76_kernel(h)
+    out[E_ALTITUDE] = altitude
+    out[E_TEMPERATURE] = t_k
+    out[E_PRESSURE] = p
+    out[E_DENSITY] = rho
+    out[E_SPEED_OF_SOUND] = a
+    gx, gy, gz = gravity_acceleration_xyz(x, y, z, params[P_MU], params[P_J2], params[P_R_J2])
+    out[E_GRAVITY] = gx
+    out[E_GRAVITY + 1] = gy
+    out[E_GRAVITY + 2] = gz
+
+
+@register_jitable
+def quaternion_matrix(q0, q1, q2, q3):
+    """C_I_B entries (row-major 9-tuple) of q = [w, x, y, z], the arithmetic of frames.matrix_from_quaternion."""
+    n = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    w = q0 / n
+    x = q1 / n
+    y = q2 / n
+    z = q3 / n
+    return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@kernel
+def aero_point_loads(state, actuators, env, params, veh, point, out):
+    """First half of :func:`vehicle_loads`: air data, mass properties, located table point, partial sums.
+
+    Everything that depends on the state and on the elevons and rudder only; the canard, engine,
+    thrust-vector and RCS terms follow in :func:`engine_canard_loads`.
+    """
+    omega_e = params[P_OMEGA_EARTH]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = quaternion_matrix(
+        state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3])
+    # air-relative velocity: inertial velocity minus the co-rotating atmosphere's, in body axes
+    va0 = state[X_VELOCITY] + omega_e * state[X_POSITION + 1]
+    va1 = state[X_VELOCITY + 1] - omega_e * state[X_POSITION]
+    va2 = state[X_VELOCITY + 2]
+    u = c00 * va0 + c10 * va1 + c20 * va2
+    v = c01 * va0 + c11 * va1 + c21 * va2
+    w = c02 * va0 + c12 * va1 + c22 * va2
+    airspeed = math.sqrt(u * u + v * v + w * w)
+    if airspeed > MIN_AIRSPEED:
+        alpha = math.atan2(w, u)
+        beta = math.asin(max(-1.0, min(1.0, v / airspeed)))
+    else:
+        alpha = 0.0
+        beta = 0.0
+    rho = env[E_DENSITY]
+    mach = airspeed / env[E_SPEED_OF_SOUND]
+    qdyn = dynamic_pressure(rho, airspeed)
+    x_cg, ixx, iyy, izz = mass_properties(veh.mass_table, state[X_MASS])
+
+    # body rate relative to the atmosphere: omega_B - C_B_I [0, 0, omega_E]
+    p_rel = state[X_RATE] - c20 * omega_e
+    q_rel = state[X_RATE + 1] - c21 * omega_e
+    r_rel = state[X_RATE + 2] - c22 * omega_e
+    v_ref = max(airspeed, MIN_AIRSPEED)
+    b_ref, c_ref = params[P_B_REF], params[P_C_REF]
+    aero_partial_coefficients(veh, point, mach, alpha, beta, actuators[U_ELEVON_LEFT], actuators[U_ELEVON_RIGHT],
+                              actuators[U_RUDDER], p_rel * b_ref / (2.0 * v_ref), q_rel * c_ref / (2.0 * v_ref),
+                              r_rel * b_ref / (2.0 * v_ref))
+    out[L_ALPHA] = alpha
+    out[L_BETA] = beta
+    out[L_AIRSPEED] = airspeed
+    out[L_MACH] = mach
+    out[L_DYNAMIC_PRESSURE] = qdyn
+    out[L_HEAT_FLUX] = stagnation_heat_flux(rho, airspeed, params[P_NOSE_RADIUS])
+    out[L_X_CG] = x_cg
+    out[L_IXX] = ixx
+    out[L_IYY] = iyy
+    out[L_IZZ] = izz
+
+
+@kernel
+def engine_canard_loads(state, actuators, params, veh, point, out):
+    """Second half of :func:`vehicle_loads`: canard terms, forces and moments, thrust, RCS, axial load.
+
+    Reads the air data in ``out`` and the partial sums in ``point`` left by :func:`aero_point_loads`
+    at the same state, elevons and rudder (the G&C chain calls it alone after changing only the
+    equivalence ratio, the thrust elevation or the canard).
+    """
+    alpha, beta, mach, qdyn, x_cg = out[L_ALPHA], out[L_BETA], out[L_MACH], out[L_DYNAMIC_PRESSURE], out[L_X_CG]
+    s_ref, b_ref, c_ref = params[P_S_REF], params[P_B_REF], params[P_C_REF]
+    aero_total_coefficients(veh, point, mach, alpha, actuators[U_CANARD], out)
+    fx, fy, fz, mx, my, mz = aero_forces_moments_scalar(out[L_COEFF + C_D], out[L_COEFF + C_Y], out[L_COEFF + C_L],
+                                                        out[L_COEFF + C_ROLL], out[L_COEFF + C_PITCH],
+                                                        out[L_COEFF + C_YAW], qdyn, alpha, beta, s_ref, b_ref, c_ref,
+                                                        x_cg)
+    out[L_F_AERO], out[L_F_AERO + 1], out[L_F_AERO + 2] = fx, fy, fz
+    out[L_M_AERO], out[L_M_AERO + 1], out[L_M_AERO + 2] = mx, my, mz
+    thrust, mass_flow = engine_thrust_and_mass_flow(veh, point, mach, qdyn, actuators[U_EQUIVALENCE_RATIO])
+    tfx, tfy, tfz, tmx, tmy, tmz = thrust_force_moment_scalar(thrust, actuators[U_THRUST_ELEVATION], x_cg,
+                                                              params[P_COT_AFT_OF_MRC])
+    out[L_F_THRUST], out[L_F_THRUST + 1], out[L_F_THRUST + 2] = tfx, tfy, tfz
+    out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = tmx, tmy, tmz
+    # eq 6.47 (rcs_moments' arithmetic)
+    qs = qdyn * s_ref
+    out[L_M_RCS] = qs * b_ref * actuators[U_RCS_X]
+    out[L_M_RCS + 1] = qs * c_ref * actuators[U_RCS_Y]
+    out[L_M_RCS + 2] = qs * b_ref * actuators[U_RCS_Z]
+    out[L_AXIAL_LOAD] = axial_load_factor(out[L_F_AERO] + out[L_F_THRUST], state[X_MASS])
+    out[L_THRUST] = thrust
+    out[L_MASS_FLOW] = mass_flow
+
+
+@kernel
+def vehicle_loads(state, actuators, env, params, veh, point, out):
+    """Aerodynamic, propulsive and RCS forces and moments and the flight loads (``L_*`` layout) into out.
+
+    ``veh`` is the vehicle bundle (vehicle.bundle), ``point`` an AeroPoint scratch it fills.
+    """
+    aero_point_loads(state, actuators, env, params, veh, point, out)
+    engine_canard_loads(state, actuators, params, veh, point, out)
+
+
+@kernel
+def rigid_body_derivatives(state, env, loads, out):
+    """State derivative (eqs 3.28, 3.32, 4.23) from precomputed loads and environment (no temporaries)."""
+    mass = state[X_MASS]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = quaternion_matrix(
+        state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3])
+    f0 = loads[L_F_AERO] + loads[L_F_THRUST]
+    f1 = loads[L_F_AERO + 1] + loads[L_F_THRUST + 1]
+    f2 = loads[L_F_AERO + 2] + loads[L_F_THRUST + 2]
+    for k in range(3):
+        out[X_POSITION + k] = state[X_VELOCITY + k]
+    out[X_VELOCITY] = (c00 * f0 + c01 * f1 + c02 * f2) / mass + env[E_GRAVITY]
+    out[X_VELOCITY + 1] = (c10 * f0 + c11 * f1 + c12 * f2) / mass + env[E_GRAVITY + 1]
+    out[X_VELOCITY + 2] = (c20 * f0 + c21 * f1 + c22 * f2) / mass + env[E_GRAVITY + 2]
+    # quaternion kinematics (frames.quaternion_derivative's arithmetic)
+    w, x, y, z = state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3]
+    p, q, r = state[X_RATE], state[X_RATE + 1], state[X_RATE + 2]
+    out[X_QUAT] = 0.5 * (-x * p - y * q - z * r)
+    out[X_QUAT + 1] = 0.5 * (w * p + y * r - z * q)
+    out[X_QUAT + 2] = 0.5 * (w * q + z * p - x * r)
+    out[X_QUAT + 3] = 0.5 * (w * r + x * q - y * p)
+    ixx, iyy, izz = loads[L_IXX], loads[L_IYY], loads[L_IZZ]
+    h0, h1, h2 = ixx * p, iyy * q, izz * r
+    g0 = q * h2 - r * h1
+    g1 = r * h0 - p * h2
+    g2 = p * h1 - q * h0
+    out[X_RATE] = (loads[L_M_AERO] + loads[L_M_THRUST] + loads[L_M_RCS] - g0) / ixx
+    out[X_RATE + 1] = (loads[L_M_AERO + 1] + loads[L_M_THRUST + 1] + loads[L_M_RCS + 1] - g1) / iyy
+    out[X_RATE + 2] = (loads[L_M_AERO + 2] + loads[L_M_THRUST + 2] + loads[L_M_RCS + 2] - g2) / izz
+    out[X_MASS] = -loads[L_MASS_FLOW]
+
+
+@kernel
+def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
+    """Loads into ``loads``, then the 14-state derivative into ``out``."""
+    vehicle_loads(state, actuators, env, params, veh, point, loads)
+    rigid_body_derivatives(state, env, loads, out)
