@@ -42,7 +42,8 @@ from nasp_drake.gnc.settings import GncSettings  # noqa: E402
 from nasp_drake.model.environment.earth import R_EARTH_MEAN as R_EARTH  # noqa: E402
 from nasp_drake.outcome.objectives import TargetOrbit  # noqa: E402
 from nasp_drake.campaign.problem import resolve_bounds  # noqa: E402
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate_batch  # noqa: E402
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate_batch  # noqa: E402
 from nasp_drake.model.vehicle.data import load_vehicle  # noqa: E402
 from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR  # noqa: E402
 

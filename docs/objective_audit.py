@@ -41,7 +41,8 @@ def main(argv=None):
     parser.add_argument("--csv", type=Path, help="write one row per run here")
     args = parser.parse_args(argv)
     from nasp_drake.campaign.problem import resolve_bounds
-    from nasp_drake.simulation.evaluate import AscentScenario, evaluate_batch
+    from nasp_drake.simulation.scenario import AscentScenario
+    from nasp_drake.simulation.evaluate import evaluate_batch
     from nasp_drake.model.vehicle.data import load_vehicle
     from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
 

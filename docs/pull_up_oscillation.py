@@ -15,7 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
 from nasp_drake.gnc.decision import nominal_decision
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate
 from nasp_drake.model.vehicle.data import load_vehicle
 
 

@@ -5,7 +5,6 @@ The shapes are smooth and of the winged-cone's order of magnitude; none of it is
 
 import numpy as np
 
-from nasp_drake.model.vehicle.aerodynamics import AERO_TABLES
 from nasp_drake.model.vehicle.data import VehicleData
 from nasp_drake.model.vehicle.tables import TABLE_AXES, GridTable, TableBank
 
@@ -42,7 +41,7 @@ def synthetic_tables():
                              200.0 * ep / (1 + 0.05 * em))
     tables["Isp"] = GridTable("Isp", ("mach", "dynamic_pressure", "equivalence_ratio"), [ENGINE_MACH, ENGINE_Q, ENGINE_PHI],
                               3000.0 + 0 * ep)
-    assert set(AERO_TABLES) <= set(tables) and set(tables) <= set(TABLE_AXES)
+    assert set(tables) <= set(TABLE_AXES)  # (a missing table is refused when the bundle is built)
     return tables
 
 

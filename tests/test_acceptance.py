@@ -12,7 +12,8 @@ import pytest
 from pathlib import Path
 
 from nasp_drake.gnc.decision import Decision, nominal_decision
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate
 
 pytestmark = pytest.mark.slow
 

@@ -100,7 +100,7 @@ def test_summary_closes_on_an_exact_budget():
 
 def _example_run(path, duration_s, trajectory=False):
     from nasp_drake.gnc.decision import Decision
-    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.simulation.scenario import AscentScenario
     from nasp_drake.simulation.runner import simulate
 
     decision = Decision.from_json("examples/decision_t0_0_reaches_orbit.json")

@@ -27,7 +27,7 @@ def test_the_framework_floor_runs_the_same_diagram_with_no_kernel_at_all():
 
     from nasp_drake.measure.benchmarks import _example_decision
     from nasp_drake.simulation.builders import build_ascent_diagram
-    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.simulation.scenario import AscentScenario
     from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
     from nasp_drake.model.vehicle import model as M
     from nasp_drake.model.vehicle.data import load_vehicle

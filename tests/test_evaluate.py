@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from nasp_drake.gnc.decision import nominal_decision
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate, evaluate_batch
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate, evaluate_batch
 from synthetic import synthetic_vehicle
 
 VEHICLE = synthetic_vehicle()
@@ -62,7 +63,7 @@ def test_falling_back_above_60_km_ends_the_ascent_on_energy():
     import numpy as np
 
     from nasp_drake.outcome import termination as T
-    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.simulation.scenario import AscentScenario
 
     limits = AscentScenario().limits()
     x = np.zeros(14)

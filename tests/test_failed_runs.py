@@ -9,7 +9,8 @@ import pytest
 
 from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.campaign.problem import AscentProblem
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate, evaluate_batch
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate, evaluate_batch
 from synthetic import synthetic_vehicle, write_synthetic_table_dir
 
 

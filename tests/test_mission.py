@@ -12,7 +12,7 @@ from nasp_drake.model.environment.earth import OMEGA_EARTH
 from nasp_drake.outcome import objectives as J
 from nasp_drake.gnc.settings import GncSettings
 from nasp_drake.gnc.reference import TARGET_CIRCULAR_SPEED, HeadingLaw
-from nasp_drake.simulation.evaluate import AscentScenario
+from nasp_drake.simulation.scenario import AscentScenario
 from nasp_drake.simulation.runner import PlantCheck, scenario_with_masses
 from nasp_drake.outcome.termination import (T_ALPHA_MAX, T_ALPHA_MIN, T_ALTITUDE_MAX, T_ALTITUDE_MIN, T_MASS_MIN,
                                             T_TIME_MAX, termination_limits)

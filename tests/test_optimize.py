@@ -160,7 +160,7 @@ def test_front_holds_distinct_feasible_individuals_and_the_selection_never_repea
 
 def test_a_failing_mock_run_is_an_error_that_says_how_to_give_the_raan(tables):
     from nasp_drake.campaign import optimizer as O
-    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.simulation.scenario import AscentScenario
     # the real mock run on real tables ends on the alpha limit; here the same outcome on a short
     # scenario: 20 s cannot reach 120 km, so the mock run does not reach orbit
     scenario = AscentScenario(duration_s=20.0)

@@ -16,7 +16,7 @@ from nasp_drake.gnc.decision import Decision
 from nasp_drake.gnc import layout as C
 from nasp_drake.simulation import fast
 from nasp_drake.simulation.builders import build_ascent_diagram
-from nasp_drake.simulation.evaluate import AscentScenario
+from nasp_drake.simulation.scenario import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.model.vehicle import model as M
 from nasp_drake.model.vehicle.data import cached_vehicle

@@ -17,7 +17,7 @@ pg = pytest.importorskip("pygmo")
 from nasp_drake import optimize  # noqa: E402
 from nasp_drake.campaign import dask_bfe, optimizer, scaleout  # noqa: E402
 from nasp_drake.campaign.problem import AscentProblem  # noqa: E402
-from nasp_drake.simulation.evaluate import AscentScenario  # noqa: E402
+from nasp_drake.simulation.scenario import AscentScenario  # noqa: E402
 from synthetic import write_synthetic_table_dir  # noqa: E402
 
 SHORT = AscentScenario(duration_s=100.0)  # [s] 1000 RK4 steps: the take-off run, a fraction of a second

@@ -8,7 +8,8 @@ import pandas as pd
 import pytest
 
 from nasp_drake.gnc.decision import nominal_decision
-from nasp_drake.simulation.evaluate import AscentScenario, evaluate
+from nasp_drake.simulation.scenario import AscentScenario
+from nasp_drake.simulation.evaluate import evaluate
 from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR as _TABLES_DEFAULT
 from sensitivity import catalogue
 from nasp_drake.runtime.executor import LocalExecutor

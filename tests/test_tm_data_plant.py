@@ -7,7 +7,7 @@ import pytest
 
 from nasp_drake.gnc.decision import nominal_decision
 from nasp_drake.simulation.builders import build_open_loop_diagram
-from nasp_drake.simulation.evaluate import AscentScenario
+from nasp_drake.simulation.scenario import AscentScenario
 from nasp_drake.simulation.rk4 import FixedStepRK4Simulator
 from nasp_drake.outcome.termination import termination_limits
 from nasp_drake.model.vehicle import model as M

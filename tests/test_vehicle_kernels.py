@@ -35,36 +35,36 @@ def coeffs(bank, mach, alpha, beta=0.0, el=0.0, er=0.0, ru=0.0, ca=0.0, p=0.0, q
 
 def test_zero_deflection_gives_the_basic_vehicle(bank):
     c = coeffs(bank, 2.0, 2 * DEG)
-    assert c[A.C_D] == pytest.approx(0.02 + 0.5 * (2 * DEG) ** 2, abs=1e-14)
-    assert c[A.C_L] == pytest.approx(0.05 + 2.0 * 2 * DEG, abs=1e-14)
-    assert c[A.C_PITCH] == pytest.approx(0.01 - 0.3 * 2 * DEG, abs=1e-14)
-    assert c[A.C_Y] == 0.0 and c[A.C_ROLL] == 0.0 and c[A.C_YAW] == 0.0
+    assert c[A.COEFF_DRAG] == pytest.approx(0.02 + 0.5 * (2 * DEG) ** 2, abs=1e-14)
+    assert c[A.COEFF_LIFT] == pytest.approx(0.05 + 2.0 * 2 * DEG, abs=1e-14)
+    assert c[A.COEFF_PITCH] == pytest.approx(0.01 - 0.3 * 2 * DEG, abs=1e-14)
+    assert c[A.COEFF_SIDE_FORCE] == 0.0 and c[A.COEFF_ROLL] == 0.0 and c[A.COEFF_YAW] == 0.0
 
 
 def test_symmetric_elevons_give_no_rolling_moment_and_antisymmetric_ones_no_lift_change(bank):
     sym = coeffs(bank, 4.0, 3 * DEG, el=7 * DEG, er=7 * DEG)
-    assert sym[A.C_ROLL] == pytest.approx(0.0, abs=1e-15)
-    assert sym[A.C_YAW] == pytest.approx(0.0, abs=1e-15)
-    assert sym[A.C_Y] == pytest.approx(0.0, abs=1e-15)
+    assert sym[A.COEFF_ROLL] == pytest.approx(0.0, abs=1e-15)
+    assert sym[A.COEFF_YAW] == pytest.approx(0.0, abs=1e-15)
+    assert sym[A.COEFF_SIDE_FORCE] == pytest.approx(0.0, abs=1e-15)
     anti = coeffs(bank, 4.0, 3 * DEG, el=-7 * DEG, er=7 * DEG)
     base = coeffs(bank, 4.0, 3 * DEG)
-    assert anti[A.C_L] == pytest.approx(base[A.C_L], abs=1e-14)
-    assert anti[A.C_ROLL] != 0.0
+    assert anti[A.COEFF_LIFT] == pytest.approx(base[A.COEFF_LIFT], abs=1e-14)
+    assert anti[A.COEFF_ROLL] != 0.0
 
 
 def test_canard_only_below_mach_0_9(bank):
     with_canard = coeffs(bank, 0.5, 2 * DEG, ca=10 * DEG)
     without = coeffs(bank, 0.5, 2 * DEG)
-    assert with_canard[A.C_PITCH] != pytest.approx(without[A.C_PITCH])
-    assert coeffs(bank, 1.2, 2 * DEG, ca=10 * DEG)[A.C_PITCH] == pytest.approx(coeffs(bank, 1.2, 2 * DEG)[A.C_PITCH])
+    assert with_canard[A.COEFF_PITCH] != pytest.approx(without[A.COEFF_PITCH])
+    assert coeffs(bank, 1.2, 2 * DEG, ca=10 * DEG)[A.COEFF_PITCH] == pytest.approx(coeffs(bank, 1.2, 2 * DEG)[A.COEFF_PITCH])
 
 
 def test_rate_and_sideslip_derivatives_enter_linearly(bank):
     c = coeffs(bank, 2.0, 0.0, beta=0.01, p=0.002, q=0.003, r=-0.001)
-    assert c[A.C_Y] == pytest.approx(-0.5 * 0.01)
-    assert c[A.C_ROLL] == pytest.approx(-0.05 * 0.01 - 0.2 * 0.002 + 0.05 * -0.001)
-    assert c[A.C_PITCH] == pytest.approx(0.01 - 1.0 * 0.003)
-    assert c[A.C_YAW] == pytest.approx(0.1 * 0.01 - 0.02 * 0.002 - 0.3 * -0.001)
+    assert c[A.COEFF_SIDE_FORCE] == pytest.approx(-0.5 * 0.01)
+    assert c[A.COEFF_ROLL] == pytest.approx(-0.05 * 0.01 - 0.2 * 0.002 + 0.05 * -0.001)
+    assert c[A.COEFF_PITCH] == pytest.approx(0.01 - 1.0 * 0.003)
+    assert c[A.COEFF_YAW] == pytest.approx(0.1 * 0.01 - 0.02 * 0.002 - 0.3 * -0.001)
 
 
 def test_forces_in_body_axes_and_moment_transfer():
@@ -106,10 +106,10 @@ def test_thrust_and_mass_flow_from_tables():
               "Isp": GridTable("Isp", ("mach", "dynamic_pressure", "equivalence_ratio"), [mach, q, phi], isp)}
     bank = TableBank.from_tables({**synthetic_tables(), **engine})
     veh = build_bundle(bank, MASS)
-    thrust, mdot = P.thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 1.5)
+    thrust, mdot = P.engine_thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 1.5)
     assert thrust == pytest.approx(15.0 * 40000.0)
     assert mdot == pytest.approx(thrust / (2000.0 * G0))
-    assert P.thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 0.0)[1] == 0.0
+    assert P.engine_thrust_and_mass_flow(veh, new_aero_point(), 6.0, 40000.0, 0.0)[1] == 0.0
     assert bank.lookup("dCT/dequivalence_ratio", 6.0, 40000.0, 0.7) == pytest.approx(10.0)
 
 
@@ -121,6 +121,5 @@ def test_chapman_heat_flux_units():
 
 
 def test_rcs_moments():
-    m = np.zeros(3)
-    A.rcs_moments(np.array([0.001, -0.002, 0.003]), 100.0, 334.73, 18.3, 24.4, m)
-    assert np.allclose(m, 100.0 * 334.73 * np.array([18.3 * 0.001, 24.4 * -0.002, 18.3 * 0.003]))
+    m = A.rcs_moments(0.001, -0.002, 0.003, 100.0, 334.73, 18.3, 24.4)
+    assert np.allclose(m, 100.0 * 334.73 * np.array([18.3 * 0.001, 24.4 * -0.002, 18.3 * 0.003]), rtol=1e-15)

@@ -76,7 +76,8 @@ def worker_vehicle(table_dir: str):
 def _warm_up(table_dir: str):
     """Compile (or load from numba's cache) the batch kernel once, on a two-step ascent."""
     from ..gnc.decision import nominal_decision
-    from ..simulation.evaluate import AscentScenario, evaluate_batch
+    from ..simulation.scenario import AscentScenario
+    from ..simulation.evaluate import evaluate_batch
     with _LOCK:
         vehicle = worker_vehicle(table_dir)
         _apply_numba_threads()

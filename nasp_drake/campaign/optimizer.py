@@ -297,7 +297,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
     from . import dask_bfe  # where the batches run
     from ..outcome.objectives import TargetOrbit
     from .problem import AscentProblem
-    from ..simulation.evaluate import AscentScenario
+    from ..simulation.scenario import AscentScenario
 
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "generations").mkdir(exist_ok=True)

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from ..gnc.decision import LATERAL_NAMES, LONGITUDINAL_NAMES, TABLE_8_13, Decision, domain_text, in_domain
-from ..simulation.evaluate import AscentScenario, evaluate, evaluate_batch
+from ..simulation.scenario import AscentScenario
+from ..simulation.evaluate import evaluate, evaluate_batch
 from ..model.vehicle.tables import DEFAULT_TABLE_DIR
 
 _GAMMA = [f"gamma_{i}_deg" for i in range(1, 7)]

@@ -100,7 +100,7 @@ def _scenario_for(meta: dict):
     import dataclasses
 
     from ..outcome.objectives import TargetOrbit
-    from ..simulation.evaluate import AscentScenario
+    from ..simulation.scenario import AscentScenario
 
     config = meta.get("config", {})
     kwargs = {"launch_time_s": float(meta.get("launch_time_s", 0.0))}

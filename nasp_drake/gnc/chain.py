@@ -266,9 +266,9 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
     canard = u_in[M.U_CANARD]
     # natural (body) pitching moment about the c.g., lift transfer included
     point = ev.point
-    cd = V.basic_value(veh, point, V.B_CD)
-    cl = V.basic_value(veh, point, V.B_CL)
-    cm = V.basic_value(veh, point, V.B_CM)
+    cd = V.basic_value(veh, point, V.BASIC_CD)
+    cl = V.basic_value(veh, point, V.BASIC_CL)
+    cm = V.basic_value(veh, point, V.BASIC_CM)
     use_canard = mach <= gnc[C.G_CANARD_MACH]
     if use_canard:
         V.point_locate_canard(veh, point, mach, canard, alpha)
@@ -357,7 +357,7 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
         nu_gamma = gnc[C.G_K_GAMMA] * (gamma_ref - gamma)
         mach, qdyn, alpha = loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], loads[M.L_ALPHA]
         point = ev.point
-        cl_alpha = (V.basic_value(veh, point, V.B_DCL_DALPHA)
+        cl_alpha = (V.basic_value(veh, point, V.BASIC_DCL_DALPHA)
                     + V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_DCL_DALPHA, u_in[M.U_ELEVON_LEFT])
                     + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_DCL_DALPHA, u_in[M.U_ELEVON_RIGHT]))
         if mach <= gnc[C.G_CANARD_MACH]:
@@ -446,9 +446,9 @@ def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
     if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
         da = 0.25 * C.DEG
         slope = RB.natural_pitch_moment_slope(
-            V.basic_value_at_alpha(veh, point, V.B_CM, alpha + da),
-            V.basic_value_at_alpha(veh, point, V.B_CM, alpha - da), da,
-            V.basic_value(veh, point, V.B_DCL_DALPHA), alpha, loads[M.L_X_CG], params[M.P_C_REF])
+            V.basic_value_at_alpha(veh, point, V.BASIC_CM, alpha + da),
+            V.basic_value_at_alpha(veh, point, V.BASIC_CM, alpha - da), da,
+            V.basic_value(veh, point, V.BASIC_DCL_DALPHA), alpha, loads[M.L_X_CG], params[M.P_C_REF])
         elevon = 0.5 * (u_in[M.U_ELEVON_LEFT] + u_in[M.U_ELEVON_RIGHT])
         cmd = RB.saturation_hedged_alpha(alpha, cmd, eps, gnc[C.G_TVC_LIMIT], gnc[C.G_TVC_MARGIN],
                                          1.0 if slope >= 0.0 else -1.0, elevon,

@@ -31,7 +31,7 @@ def bare_rk4_with_lookups(x, n_steps, dt, veh, point):
         for stage in range(5):
             m = mach + 1e-4 * stage
             A.aero_partial_coefficients(veh, point, m, alpha, 0.001, 0.01, 0.012, 0.001, 1e-4, 1e-4, 1e-4)
-            acc += point.partial[A.C_D]
+            acc += point.partial[A.COEFF_DRAG]
             if m <= A.CANARD_MACH_LIMIT:
                 V.point_locate_canard(veh, point, m, 0.01, alpha)
                 acc += V.canard_value(veh, point, V.CA_CD) + V.canard_value(veh, point, V.CA_CL) \
@@ -43,8 +43,8 @@ def bare_rk4_with_lookups(x, n_steps, dt, veh, point):
         for k in range(2):
             acc += V.engine_value(veh, point, V.EN_CT, mach, q, phi + 0.01 * k) + V.isp_value(veh, point, mach, q, phi)
         acc += V.engine_value(veh, point, V.EN_DCT_DPHI, mach, q, phi)
-        acc += V.basic_value(veh, point, V.B_CD) + V.basic_value(veh, point, V.B_CL) \
-            + V.basic_value(veh, point, V.B_CM) + V.basic_value(veh, point, V.B_DCL_DALPHA)
+        acc += V.basic_value(veh, point, V.BASIC_CD) + V.basic_value(veh, point, V.BASIC_CL) \
+            + V.basic_value(veh, point, V.BASIC_CM) + V.basic_value(veh, point, V.BASIC_DCL_DALPHA)
         for s in range(3):
             for k in range(V.SC_DCD_DDELTA, V.SC_SIZE):
                 acc += V.surface_value(veh, point, s, k)
@@ -87,7 +87,8 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     import numba
 
     from ..simulation.builders import build_ascent_diagram
-    from ..simulation.evaluate import AscentScenario, evaluate, evaluate_batch
+    from ..simulation.scenario import AscentScenario
+    from ..simulation.evaluate import evaluate, evaluate_batch
     from ..simulation.rk4 import FixedStepRK4Simulator
     from ..model.vehicle import model as M
     from ..model.vehicle.data import load_vehicle

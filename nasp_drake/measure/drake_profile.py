@@ -65,7 +65,7 @@ def strip_kernels(diagram, simulator) -> list[str]:
 def profile(duration_s=300.0, table_dir=None, repeats=2) -> dict:
     from .benchmarks import _example_decision
     from ..simulation.builders import build_ascent_diagram
-    from ..simulation.evaluate import AscentScenario
+    from ..simulation.scenario import AscentScenario
     from ..simulation.rk4 import FixedStepRK4Simulator
     from ..model.vehicle import model as M
     from ..model.vehicle.data import load_vehicle

@@ -326,6 +326,10 @@ class InitialState(NamedTuple):
     body_rate_B: np.ndarray  # [rad/s], omega of B w.r.t. I in body axes
     earth_rotation_angle: float  # [rad] at launch (simulation time 0)
 
+    def state_vector(self, mass_kg: float) -> np.ndarray:
+        """The plant's 14-state vector (model.vehicle.layout.STATE) of this state with ``mass_kg``."""
+        return plant_state_vector(self.position_I, self.velocity_I, self.quaternion_I_B, self.body_rate_B, mass_kg)
+
 
 def initial_state(conditions: InitialConditions = InitialConditions(), omega_earth=OMEGA_EARTH) -> InitialState:
     """Inertial position, velocity, attitude quaternion and body rates of ``conditions`` at launch.
@@ -444,3 +448,14 @@ def flight_condition(time, state, env, loads, params, out):
     out[FC_DYNAMIC_PRESSURE] = loads[VM.L_DYNAMIC_PRESSURE]
     out[FC_HEAT_FLUX] = loads[VM.L_HEAT_FLUX]
     out[FC_AXIAL_ACCELERATION] = loads[VM.L_AXIAL_LOAD]
+
+
+def plant_state_vector(position_I, velocity_I, quaternion_I_B, body_rate_B, mass_kg) -> np.ndarray:
+    """The plant's 14-state vector, every slot by its layout name (model.vehicle.layout.STATE)."""
+    x = np.empty(VM.X_SIZE)
+    x[VM.X_POSITION:VM.X_POSITION + 3] = position_I
+    x[VM.X_VELOCITY:VM.X_VELOCITY + 3] = velocity_I
+    x[VM.X_QUAT:VM.X_QUAT + 4] = quaternion_I_B
+    x[VM.X_RATE:VM.X_RATE + 3] = body_rate_B
+    x[VM.X_MASS] = mass_kg
+    return x

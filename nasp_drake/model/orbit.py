@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit
 
 from .environment.earth import MU_EARTH
-from .frames import C_x, C_z, cross3, mat3_mul, mat3_transpose, mat3_vec, wrap_two_pi
+from .frames import C_x, C_z, cross3, mat3_mul, mat3_vec, wrap_two_pi
 
 KEP_SEMI_MAJOR_AXIS = 0
 KEP_ECCENTRICITY = 1
@@ -203,12 +203,6 @@ def kepler_to_cartesian_kernel(semi_major_axis, eccentricity, inclination, raan,
     v_pf = np.array([-speed_scale * sin_nu, speed_scale * (e + cos_nu), 0.0])
     rot = C_I_perifocal(inclination, raan, arg_pericentre)
     return mat3_vec(rot, r_pf), mat3_vec(rot, v_pf)
-
-
-@njit(cache=True)
-def perifocal_from_inertial(inclination, raan, arg_pericentre, vector_I):
-    """Components of an inertial vector along the perifocal axes."""
-    return mat3_vec(mat3_transpose(C_I_perifocal(inclination, raan, arg_pericentre)), vector_I)
 
 
 # ---------------------------------------------------------------- friendly wrappers

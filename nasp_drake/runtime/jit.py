@@ -15,7 +15,8 @@ is sound because of two rules its body must keep:
    error, not a silent bug;
 2. it returns no array (scalars, tuples of scalars or nothing): an array handed back to a caller
    compiled with the runtime would be decrefed there without the matching incref.
-   ``tests/test_code_hygiene.py`` checks the compiled signatures of every such kernel.
+   ``tests/test_kernel_rules.py`` checks the source of every such kernel and the compiled signatures the Drake
+   systems use.
 
 The arrays it works on are owned by its caller (scratch allocated once per run by a function
 compiled with the runtime), so they outlive the call. Kernels that allocate (scratch factories,

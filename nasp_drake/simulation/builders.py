@@ -10,7 +10,7 @@ from ..model import budget as B
 from ..systems.environment import EnvironmentSystem
 from ..systems.plant import VehiclePlant
 from ..model.vehicle import model as M
-from .trajectory import trajectory_row
+from .trajectory import command_columns, trajectory_row
 
 #: period of the guidance, control and trim updates and of the actuator hold [s] (thesis 7.2.3)
 GNC_PERIOD_S = 0.1
@@ -122,13 +122,7 @@ class AscentDiagram(PlantDiagram):
         row = super().log_row(context)
         last = self.stages[-1]
         cmd = last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context))
-        import math
-        from ..gnc import layout as C
-        row["phase"] = C.PHASE_NAMES[int(cmd[C.C_PHASE])]
-        row["gamma_ref_deg"] = math.degrees(cmd[C.C_GAMMA_REF])
-        row["heading_ref_deg"] = math.degrees(cmd[C.C_HEADING_REF])
-        row["alpha_cmd_deg"] = math.degrees(cmd[C.C_ALPHA_CMD])
-        row["bank_cmd_deg"] = math.degrees(cmd[C.C_BANK_CMD])
+        row.update(command_columns(cmd))
         if self.budget is not None:
             from ..model.budget import BUDGET_NAMES
             row.update(zip(BUDGET_NAMES, map(float, self.budget_integrals(context))))

@@ -56,6 +56,25 @@ class StepScratch(NamedTuple):
     kb: np.ndarray  # (4, B_SIZE) stage rates of the delta-V budget
 
 
+class LoopScratch(NamedTuple):
+    """Work arrays of a closed-loop run (allocated once by :func:`simulate_closed_loop`)."""
+
+    u_applied: np.ndarray  # (U_SIZE) held commands plus the actuator bias: what the plant sees
+    u_new: np.ndarray  # (U_SIZE) the G&C chain's new commands at an update instant
+    x_new: np.ndarray  # (X_SIZE) the RK4 step's new state
+    step: StepScratch  # the RK4 step's work arrays
+    evaluation: object  # gnc.chain.Evaluation: the model evaluation the G&C chain and the post-step check share
+    commands: np.ndarray  # (gnc.layout C_SIZE) the G&C commands of the last update
+
+
+class LoopRecord(NamedTuple):
+    """What a run writes as it goes (its caller reads them afterwards)."""
+
+    log: np.ndarray  # (rows, LOG_SIZE) logged rows (LOG_* layout)
+    maxima: np.ndarray  # (MAX_SIZE) running maxima of the Table 8.6 quantities
+    budget: np.ndarray  # (budget.B_SIZE) delta-V budget integrals (thesis section 8.4)
+
+
 @njit(cache=True)
 def new_step_scratch():
     return StepScratch(np.zeros((4, M.X_SIZE)), np.zeros(M.X_SIZE), np.zeros(M.E_SIZE), np.zeros(M.L_SIZE),
@@ -160,20 +179,23 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     log = np.empty((n_steps // log_every + 2, LOG_SIZE))
     maxima = np.zeros(MAX_SIZE)
     budget = np.zeros(B.B_SIZE)
-    code, steps, phase, k_log = closed_loop_steps(
-        x, u, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every, actuator_bias,
-        u + actuator_bias, np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
-        np.zeros(C.C_SIZE), log, maxima, budget)
+    scratch = LoopScratch(u + actuator_bias, np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
+                          np.zeros(C.C_SIZE))
+    code, steps, phase, k_log = closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh,
+                                                  termination_limits, log_every, actuator_bias, scratch,
+                                                  LoopRecord(log, maxima, budget))
     return code, steps, x, u, phase, maxima, log[:k_log], budget
 
 
 @kernel
 def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
-                      actuator_bias, u_applied, u_new, x_new, work, ev, cmd, log, maxima, budget):
-    """The loop of :func:`simulate_closed_loop` on its arrays (x, u, log, maxima, budget written in place).
-
-    Returns (termination code, steps, phase, log rows written).
+                      actuator_bias, scratch, record):
+    """The loop of :func:`simulate_closed_loop`: x and u advance in place, ``record`` (a LoopRecord) is written,
+    ``scratch`` (a LoopScratch) is its work space. Returns (termination code, steps, phase, log rows written).
     """
+    u_applied, u_new, x_new, work, ev, cmd = (scratch.u_applied, scratch.u_new, scratch.x_new, scratch.step,
+                                              scratch.evaluation, scratch.commands)
+    log, maxima, budget = record.log, record.maxima, record.budget
     unbiased = True
     for k in range(actuator_bias.shape[0]):
         if actuator_bias[k] != 0.0:

@@ -25,7 +25,8 @@ import numpy as np
 
 from ..gnc.decision import Decision
 from ..model.mission import MISSION, mass_preset
-from .evaluate import AscentResult, AscentScenario, _result, evaluate
+from .scenario import AscentResult, AscentScenario, _result
+from .evaluate import evaluate
 from ..outcome.termination import REASONS, RUNNING, termination_limits
 
 PATHS = ("drake", "fast")
@@ -114,8 +115,6 @@ class _UpdateInstantLog:
     state, i.e. the commands the *next* update would compute.)
     """
 
-    COMMAND_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg")
-
     def __init__(self, diagram):
         self.diagram = diagram
         self.commands = None
@@ -123,13 +122,10 @@ class _UpdateInstantLog:
         self.updates = 0
 
     def _commands(self, context) -> dict:
-        from ..gnc import layout as C
+        from .trajectory import command_columns
 
         last = self.diagram.stages[-1]
-        cmd = last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context))
-        return {"phase": C.PHASE_NAMES[int(cmd[C.C_PHASE])], "gamma_ref_deg": math.degrees(cmd[C.C_GAMMA_REF]),
-                "heading_ref_deg": math.degrees(cmd[C.C_HEADING_REF]),
-                "alpha_cmd_deg": math.degrees(cmd[C.C_ALPHA_CMD]), "bank_cmd_deg": math.degrees(cmd[C.C_BANK_CMD])}
+        return command_columns(last.GetOutputPort("commands_out").Eval(last.GetMyContextFromRoot(context)))
 
     def __call__(self, context, before=None):
         if before is None:  # a log row
@@ -177,7 +173,7 @@ class PlantCheck:
     def initial_vector(self) -> np.ndarray:
         """14-element initial state."""
         from ..model.environment.earth import MU_EARTH, R_EARTH_MEAN
-        from ..model.flight_state import InitialConditions, initial_state
+        from ..model.flight_state import InitialConditions, initial_state, plant_state_vector
         from ..model.frames import quaternion_from_matrix
         from ..model.orbit import kepler_to_cartesian_kernel
 
@@ -190,9 +186,9 @@ class PlantCheck:
             z_b = z_b - x_b * (z_b @ x_b)
             z_b /= np.linalg.norm(z_b)
             q = quaternion_from_matrix(np.column_stack([x_b, np.cross(z_b, x_b), z_b]))
-            return np.concatenate([r, v, q, np.zeros(3), [self.empty_mass_kg]])
+            return plant_state_vector(r, v, q, np.zeros(3), self.empty_mass_kg)
         s = initial_state(InitialConditions(launch_time=self.launch_time_s))
-        return np.concatenate([s.position_I, s.velocity_I, s.quaternion_I_B, s.body_rate_B, [self.take_off_mass_kg]])
+        return s.state_vector(self.take_off_mass_kg)
 
     def limits(self) -> np.ndarray:
         if self.name == "coast":

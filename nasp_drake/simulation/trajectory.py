@@ -8,11 +8,17 @@ Columns (SI, angles in degrees where the name says ``_deg``):
     elevon_left_deg, elevon_right_deg, rudder_deg, canard_deg, equivalence_ratio,
     thrust_elevation_deg, rcs_cx, rcs_cy, rcs_cz,
     semi_major_axis_m, eccentricity, inclination_deg, raan_deg
+
+and, for the closed-loop ascents, the G&C commands of the row's update instant (COMMAND_COLUMNS):
+
+    phase, gamma_ref_deg, heading_ref_deg, alpha_cmd_deg, bank_cmd_deg
 """
 
 import math
 
 import numpy as np
+
+from ..gnc import layout as C
 
 from ..model.flight_state import (FC_AXIAL_ACCELERATION, FC_DYNAMIC_PRESSURE, FC_HEAT_FLUX, FC_MACH, FS_ALTITUDE,
                                   FS_ANGLE_OF_ATTACK, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
@@ -67,3 +73,15 @@ def trajectory_row(t, state, flight_condition, actuators, mu) -> dict:
         "inclination_deg": d(kep[KEP_INCLINATION]),
         "raan_deg": d(kep[KEP_RAAN]),
     }
+
+
+#: the G&C command columns of an ascent's trajectory (gnc.layout C_* slots), after TRAJECTORY_COLUMNS
+COMMAND_COLUMNS = ("phase", "gamma_ref_deg", "heading_ref_deg", "alpha_cmd_deg", "bank_cmd_deg")
+
+
+def command_columns(commands) -> dict:
+    """The COMMAND_COLUMNS of a row from the G&C command vector (gnc.layout C_* layout)."""
+    d = math.degrees
+    return {"phase": C.PHASE_NAMES[int(commands[C.C_PHASE])], "gamma_ref_deg": d(commands[C.C_GAMMA_REF]),
+            "heading_ref_deg": d(commands[C.C_HEADING_REF]), "alpha_cmd_deg": d(commands[C.C_ALPHA_CMD]),
+            "bank_cmd_deg": d(commands[C.C_BANK_CMD])}

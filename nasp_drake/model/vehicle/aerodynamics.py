@@ -28,88 +28,63 @@ from numba.extending import register_jitable
 from ...runtime.jit import kernel
 
 from ..mission import CANARD_CUTOFF_MACH
-from .bundle import (B_CD, B_CL, B_CM, B_CM_Q, B_CN_BETA, B_CN_P, B_CN_R, B_CROLL_BETA, B_CROLL_P, B_CROLL_R,
-                     B_CY_BETA, CA_CD, CA_CL, CA_CM, S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, SC_CD, SC_CL, SC_CM,
+from .bundle import (BASIC_CD, BASIC_CL, BASIC_CM, BASIC_CM_Q, BASIC_CN_BETA, BASIC_CN_P, BASIC_CN_R, BASIC_CROLL_BETA, BASIC_CROLL_P, BASIC_CROLL_R,
+                     BASIC_CY_BETA, CA_CD, CA_CL, CA_CM, S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, SC_CD, SC_CL, SC_CM,
                      SC_CN, SC_CROLL, SC_CY, basic_value, canard_value, point_locate, point_locate_canard,
                      surface_value)
-from .tables import table_ids
-
-# indices into the table-id vector ``tid`` (see aero_table_ids); K_CL_* is lift, K_ROLL_* the rolling moment Cl
-(K_CD_BASIC, K_CL_BASIC, K_CM_BASIC, K_CY_BETA, K_ROLL_BETA, K_CN_BETA, K_ROLL_P, K_ROLL_R, K_CM_Q, K_CN_P, K_CN_R,
- K_CD_EL, K_CY_EL, K_CL_EL, K_ROLL_EL, K_CM_EL, K_CN_EL,
- K_CD_ER, K_CY_ER, K_CL_ER, K_ROLL_ER, K_CM_ER, K_CN_ER,
- K_CD_RU, K_CY_RU, K_ROLL_RU, K_CM_RU, K_CN_RU,
- K_CD_CA, K_CL_CA, K_CM_CA) = range(31)
-
-AERO_TABLES = (
-    "CD_basic", "CL_basic", "Cm_basic", "CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cl_r", "Cm_q", "Cn_p", "Cn_r",
-    "CD_elevon_left", "CY_elevon_left", "CL_elevon_left", "Cl_elevon_left", "Cm_elevon_left", "Cn_elevon_left",
-    "CD_elevon_right", "CY_elevon_right", "CL_elevon_right", "Cl_elevon_right", "Cm_elevon_right", "Cn_elevon_right",
-    "CD_rudder", "CY_rudder", "Cl_rudder", "Cm_rudder", "Cn_rudder",
-    "CD_canard", "CL_canard", "Cm_canard",
-)
+from .layout import (COEFF_DRAG, COEFF_LIFT, COEFF_PITCH, COEFF_ROLL, COEFF_SIDE_FORCE, COEFF_YAW,
+                     L_COEFF)
 
 #: Mach number above which the canard contribution is removed (thesis 4.2.1)
 CANARD_MACH_LIMIT = CANARD_CUTOFF_MACH
 
-# coefficient vector layout
-C_D, C_Y, C_L, C_ROLL, C_PITCH, C_YAW = range(6)
-#: where the coefficients sit in the loads vector (model.L_COEFF; model imports this module)
-L_COEFF_OFFSET = 28
-
-
-def aero_table_ids(bank) -> np.ndarray:
-    """Bank ids of the aerodynamic tables in the K_* order used by the kernels."""
-    return table_ids(bank, AERO_TABLES, "aerodynamic tables")
-
-
 @kernel
 def aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, rudder, p_hat, q_hat, r_hat):
-    """Eq 4.21 without the canard terms into point.partial (PS_* = C_* order); locates the point first.
+    """Eq 4.21 without the canard terms into point.partial (layout.COEFFICIENT order); locates the point first.
 
     Angles in rad; p_hat = p b / 2V etc. The sums are those of the per-table build-up, term by term.
     """
     point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder)
     el, er, ru = S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER
-    cd = basic_value(veh, point, B_CD) + surface_value(veh, point, el, SC_CD) \
+    cd = basic_value(veh, point, BASIC_CD) + surface_value(veh, point, el, SC_CD) \
         + surface_value(veh, point, er, SC_CD) + surface_value(veh, point, ru, SC_CD)
-    cl = basic_value(veh, point, B_CL) + surface_value(veh, point, el, SC_CL) + surface_value(veh, point, er, SC_CL)
-    cm = basic_value(veh, point, B_CM) + surface_value(veh, point, el, SC_CM) \
+    cl = basic_value(veh, point, BASIC_CL) + surface_value(veh, point, el, SC_CL) + surface_value(veh, point, er, SC_CL)
+    cm = basic_value(veh, point, BASIC_CM) + surface_value(veh, point, el, SC_CM) \
         + surface_value(veh, point, er, SC_CM) + surface_value(veh, point, ru, SC_CM) \
-        + basic_value(veh, point, B_CM_Q) * q_hat
-    cy = basic_value(veh, point, B_CY_BETA) * beta + surface_value(veh, point, el, SC_CY) \
+        + basic_value(veh, point, BASIC_CM_Q) * q_hat
+    cy = basic_value(veh, point, BASIC_CY_BETA) * beta + surface_value(veh, point, el, SC_CY) \
         + surface_value(veh, point, er, SC_CY) + surface_value(veh, point, ru, SC_CY)
-    croll = basic_value(veh, point, B_CROLL_BETA) * beta + surface_value(veh, point, el, SC_CROLL) \
+    croll = basic_value(veh, point, BASIC_CROLL_BETA) * beta + surface_value(veh, point, el, SC_CROLL) \
         + surface_value(veh, point, er, SC_CROLL) + surface_value(veh, point, ru, SC_CROLL) \
-        + basic_value(veh, point, B_CROLL_P) * p_hat + basic_value(veh, point, B_CROLL_R) * r_hat
-    cyaw = basic_value(veh, point, B_CN_BETA) * beta + surface_value(veh, point, el, SC_CN) \
+        + basic_value(veh, point, BASIC_CROLL_P) * p_hat + basic_value(veh, point, BASIC_CROLL_R) * r_hat
+    cyaw = basic_value(veh, point, BASIC_CN_BETA) * beta + surface_value(veh, point, el, SC_CN) \
         + surface_value(veh, point, er, SC_CN) + surface_value(veh, point, ru, SC_CN) \
-        + basic_value(veh, point, B_CN_P) * p_hat + basic_value(veh, point, B_CN_R) * r_hat
+        + basic_value(veh, point, BASIC_CN_P) * p_hat + basic_value(veh, point, BASIC_CN_R) * r_hat
     partial = point.partial
-    partial[C_D] = cd
-    partial[C_Y] = cy
-    partial[C_L] = cl
-    partial[C_ROLL] = croll
-    partial[C_PITCH] = cm
-    partial[C_YAW] = cyaw
+    partial[COEFF_DRAG] = cd
+    partial[COEFF_SIDE_FORCE] = cy
+    partial[COEFF_LIFT] = cl
+    partial[COEFF_ROLL] = croll
+    partial[COEFF_PITCH] = cm
+    partial[COEFF_YAW] = cyaw
 
 
 @kernel
 def aero_total_coefficients(veh, point, mach, alpha, canard, loads):
-    """Partial sums plus the canard terms (M <= 0.9) into loads[L_COEFF + C_*] (eq 4.21)."""
+    """Partial sums plus the canard terms (M <= 0.9) into loads[L_COEFF + COEFF_*] (eq 4.21)."""
     partial = point.partial
-    cd, cl, cm = partial[C_D], partial[C_L], partial[C_PITCH]
+    cd, cl, cm = partial[COEFF_DRAG], partial[COEFF_LIFT], partial[COEFF_PITCH]
     if mach <= CANARD_MACH_LIMIT:
         point_locate_canard(veh, point, mach, canard, alpha)
         cd += canard_value(veh, point, CA_CD)
         cl += canard_value(veh, point, CA_CL)
         cm += canard_value(veh, point, CA_CM)
-    loads[L_COEFF_OFFSET + C_D] = cd
-    loads[L_COEFF_OFFSET + C_Y] = partial[C_Y]
-    loads[L_COEFF_OFFSET + C_L] = cl
-    loads[L_COEFF_OFFSET + C_ROLL] = partial[C_ROLL]
-    loads[L_COEFF_OFFSET + C_PITCH] = cm
-    loads[L_COEFF_OFFSET + C_YAW] = partial[C_YAW]
+    loads[L_COEFF + COEFF_DRAG] = cd
+    loads[L_COEFF + COEFF_SIDE_FORCE] = partial[COEFF_SIDE_FORCE]
+    loads[L_COEFF + COEFF_LIFT] = cl
+    loads[L_COEFF + COEFF_ROLL] = partial[COEFF_ROLL]
+    loads[L_COEFF + COEFF_PITCH] = cm
+    loads[L_COEFF + COEFF_YAW] = partial[COEFF_YAW]
 
 
 @kernel
@@ -122,9 +97,9 @@ def aero_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, 
         out[k] = partial[k]
     if mach <= CANARD_MACH_LIMIT:
         point_locate_canard(veh, point, mach, canard, alpha)
-        out[C_D] += canard_value(veh, point, CA_CD)
-        out[C_L] += canard_value(veh, point, CA_CL)
-        out[C_PITCH] += canard_value(veh, point, CA_CM)
+        out[COEFF_DRAG] += canard_value(veh, point, CA_CD)
+        out[COEFF_LIFT] += canard_value(veh, point, CA_CL)
+        out[COEFF_PITCH] += canard_value(veh, point, CA_CM)
 
 
 @register_jitable
@@ -147,16 +122,14 @@ def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alph
 def aero_forces_moments(coefficients, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg, force_B, moment_B):
     """Body-axis force [N] (eq 4.16 rotated by C_B_A) and moment about the c.g. [N m] (eqs 4.18-4.20)."""
     f0, f1, f2, m0, m1, m2 = aero_forces_moments_scalar(
-        coefficients[C_D], coefficients[C_Y], coefficients[C_L], coefficients[C_ROLL], coefficients[C_PITCH],
-        coefficients[C_YAW], dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg)
+        coefficients[COEFF_DRAG], coefficients[COEFF_SIDE_FORCE], coefficients[COEFF_LIFT], coefficients[COEFF_ROLL], coefficients[COEFF_PITCH],
+        coefficients[COEFF_YAW], dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg)
     force_B[0], force_B[1], force_B[2] = f0, f1, f2
     moment_B[0], moment_B[1], moment_B[2] = m0, m1, m2
 
 
 @kernel
-def rcs_moments(rcs_coefficients, dynamic_pressure, s_ref, b_ref, c_ref, moment_B):
-    """Reaction-control moments [N m] from moment coefficients (eq 6.47)."""
+def rcs_moments(rcs_x, rcs_y, rcs_z, dynamic_pressure, s_ref, b_ref, c_ref):
+    """Reaction-control moments [N m] about x, y, z from the moment coefficients (eq 6.47): q S [b, c, b] C."""
     qs = dynamic_pressure * s_ref
-    moment_B[0] = qs * b_ref * rcs_coefficients[0]
-    moment_B[1] = qs * c_ref * rcs_coefficients[1]
-    moment_B[2] = qs * b_ref * rcs_coefficients[2]
+    return qs * b_ref * rcs_x, qs * c_ref * rcs_y, qs * b_ref * rcs_z

@@ -29,11 +29,12 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
+from .layout import COEFF_SIZE
 from .tables import AXIS_RULES, CLAMP, TableError, locate_hinted
 
 # ------------------------------------------------------------------ slots of the fused tables
-(B_CD, B_CL, B_CM, B_CY_BETA, B_CROLL_BETA, B_CN_BETA, B_CROLL_P, B_CROLL_R, B_CM_Q, B_CN_P, B_CN_R,
- B_DCD_DALPHA, B_DCL_DALPHA, B_DCM_DALPHA, B_SIZE) = range(15)
+(BASIC_CD, BASIC_CL, BASIC_CM, BASIC_CY_BETA, BASIC_CROLL_BETA, BASIC_CN_BETA, BASIC_CROLL_P, BASIC_CROLL_R, BASIC_CM_Q, BASIC_CN_P, BASIC_CN_R,
+ BASIC_DCD_DALPHA, BASIC_DCL_DALPHA, BASIC_DCM_DALPHA, BASIC_SIZE) = range(15)
 BASIC_SLOTS = ("CD_basic", "CL_basic", "Cm_basic", "CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cl_r", "Cm_q", "Cn_p",
                "Cn_r", "dCD_basic/dalpha", "dCL_basic/dalpha", "dCm_basic/dalpha")
 
@@ -66,8 +67,6 @@ _PHI_MODE = AXIS_RULES["equivalence_ratio"][2]
 #: located coordinates of an evaluation (AeroPoint.index / weight / coord)
 (AP_MACH, AP_ALPHA, AP_ELEVON_LEFT, AP_ELEVON_RIGHT, AP_RUDDER, AP_CANARD_MACH, AP_CANARD_DELTA, AP_CANARD_ALPHA,
  AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = range(15)
-#: partial coefficient sums before the canard terms, and the non-dimensional rates (AeroPoint.partial)
-(PS_CD, PS_CY, PS_CL, PS_CROLL, PS_CM, PS_CN, PS_SIZE) = range(7)
 
 
 class VehicleBundle(NamedTuple):
@@ -76,7 +75,7 @@ class VehicleBundle(NamedTuple):
     mach: np.ndarray  # [-] Mach grid of the basic and surface tables
     alpha: np.ndarray  # [rad] angle-of-attack grid of the basic and surface tables
     delta: np.ndarray  # [rad] deflection grid of the elevons and rudder
-    basic: np.ndarray  # (mach, alpha, B_SIZE)
+    basic: np.ndarray  # (mach, alpha, BASIC_SIZE)
     surface: np.ndarray  # (S_SIZE, mach, delta, alpha, SC_SIZE)
     canard_mach: np.ndarray  # [-]
     canard_delta: np.ndarray  # [rad]
@@ -99,17 +98,17 @@ class AeroPoint(NamedTuple):
     index: np.ndarray  # int64 (AP_SIZE): interval of each located coordinate
     weight: np.ndarray  # (AP_SIZE): its weight t
     coord: np.ndarray  # (AP_SIZE): the coordinate it was located at
-    partial: np.ndarray  # (PS_SIZE): coefficient sums before the canard terms
+    partial: np.ndarray  # (layout.COEFF_SIZE): coefficient sums before the canard terms
 
 
 def new_aero_point() -> AeroPoint:
     """A fresh scratch (coordinates NaN: nothing located yet)."""
-    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(PS_SIZE))
+    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE))
 
 
 @njit(cache=True)
 def new_aero_point_kernel():
-    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(PS_SIZE))
+    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE))
 
 
 # ------------------------------------------------------------------ building

@@ -10,8 +10,6 @@ import numpy as np
 
 from ..environment.earth import J2_EARTH, MU_EARTH, OMEGA_EARTH, R_EARTH_MEAN, R_J2_REFERENCE
 from . import model as M
-from .aerodynamics import aero_table_ids
-from .propulsion import propulsion_table_ids
 from .bundle import build_bundle
 from .tables import DEFAULT_TABLE_DIR, TableBank, TableError, load_bank, load_mass_properties
 
@@ -50,8 +48,6 @@ class VehicleData:
     geometry: dict
 
     def __post_init__(self):
-        self.aero_tid = aero_table_ids(self.bank)
-        self.prop_tid = propulsion_table_ids(self.bank)
         #: the fused tables every compiled kernel reads (vehicle.bundle.VehicleBundle), built once here
         self.bundle = build_bundle(self.bank, self.mass_table)
 
@@ -72,11 +68,6 @@ class VehicleData:
         p[M.P_R_EARTH] = r_earth
         p[M.P_EARTH_ANGLE_AT_T0] = earth_angle_at_t0
         return p
-
-    def kernel_tables(self):
-        """(meta, axes, limits, values, aero_tid, prop_tid, mass_table) in kernel argument order."""
-        b = self.bank
-        return b.meta, b.axes, b.limits, b.values, self.aero_tid, self.prop_tid, self.mass_table
 
 
 def load_vehicle(table_dir: Path | str = DEFAULT_TABLE_DIR) -> VehicleData:

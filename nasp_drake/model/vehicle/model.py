@@ -1,21 +1,8 @@
 """The vehicle plant model as kernels: environment sample, loads, and the 14-state derivative.
 
-State vector x (14), Drake's quaternion order:
-
-    ==========  =====  ==========================================================
-    X_POSITION  0:3    inertial position r_I [m]
-    X_VELOCITY  3:6    inertial velocity v_I [m/s]
-    X_QUAT      6:10   attitude quaternion [w, x, y, z] of C_I_B (frames docstring)
-    X_RATE      10:13  body rate of B w.r.t. I in body axes, [p, q, r] [rad/s]
-    X_MASS      13     vehicle mass [kg]
-    ==========  =====  ==========================================================
-
-Actuator vector u (9): U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD [rad],
-U_EQUIVALENCE_RATIO [-], U_THRUST_ELEVATION [rad], U_RCS_X, U_RCS_Y, U_RCS_Z (RCS moment
-coefficients, eq 6.47).
-
-Environment vector e (8, :func:`environment_kernel`): altitude above the mean sphere [m],
-US76 temperature [K], pressure [Pa], density [kg/m^3], speed of sound [m/s], J2 gravity in I [m/s^2].
+The vectors (state x, actuators u, environment e, parameters p, loads) and every slot's name, unit and
+meaning are laid out once, in :mod:`nasp_drake.model.vehicle.layout` (``STATE``, ``ACTUATOR``, ...); the
+constants are re-exported here, so kernels read ``model.X_MASS``, ``model.L_MACH`` etc.
 
 Derivatives: eq 3.28 (translation, forces rotated to I by C_I_B), eq 3.32 (quaternion
 kinematics in the [w, x, y, z] form, full-inertia Euler equations with products of inertia zero
@@ -32,35 +19,21 @@ from ...runtime.jit import kernel
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
-from .aerodynamics import (L_COEFF_OFFSET, C_D, C_L, C_PITCH, C_ROLL, C_Y, C_YAW, aero_forces_moments_scalar,
-                           aero_partial_coefficients, aero_total_coefficients)
+from .aerodynamics import aero_forces_moments_scalar, aero_partial_coefficients, aero_total_coefficients, rcs_moments
 from .bundle import mass_properties
 from .heating import axial_load_factor, dynamic_pressure, stagnation_heat_flux
 from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_scalar
 
-X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE = 0, 3, 6, 10, 13, 14
-(U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD, U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION,
- U_RCS_X, U_RCS_Y, U_RCS_Z, U_SIZE) = range(10)
-E_ALTITUDE, E_TEMPERATURE, E_PRESSURE, E_DENSITY, E_SPEED_OF_SOUND, E_GRAVITY, E_SIZE = 0, 1, 2, 3, 4, 5, 8
-
-# parameter vector
-(P_S_REF, P_B_REF, P_C_REF, P_COT_AFT_OF_MRC, P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH,
- P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_SIZE) = range(12)
-
-# loads vector (all in SI; forces and moments in body axes, moments about the c.g.)
-(L_ALPHA, L_BETA, L_AIRSPEED, L_MACH, L_DYNAMIC_PRESSURE, L_HEAT_FLUX, L_AXIAL_LOAD, L_THRUST, L_MASS_FLOW,
- L_X_CG, L_IXX, L_IYY, L_IZZ) = range(13)
-L_F_AERO, L_M_AERO, L_F_THRUST, L_M_THRUST, L_M_RCS, L_COEFF, L_SIZE = 13, 16, 19, 22, 25, 28, 34
-LOAD_NAMES = (
-    "alpha_rad", "beta_rad", "airspeed_ms", "mach", "dynamic_pressure_pa", "heat_flux_wm2", "axial_acceleration_g0",
-    "thrust_n", "mass_flow_kgs", "x_cg_m", "Ixx_kgm2", "Iyy_kgm2", "Izz_kgm2",
-    "aero_force_x_n", "aero_force_y_n", "aero_force_z_n", "aero_moment_x_nm", "aero_moment_y_nm", "aero_moment_z_nm",
-    "thrust_force_x_n", "thrust_force_y_n", "thrust_force_z_n", "thrust_moment_x_nm", "thrust_moment_y_nm",
-    "thrust_moment_z_nm", "rcs_moment_x_nm", "rcs_moment_y_nm", "rcs_moment_z_nm",
-    "CD", "CY", "CL", "Cl", "Cm", "Cn",
+# the plant's vector layouts (one definition each: layout.py), read by every kernel as model.X_* etc.
+from .layout import (  # noqa: F401 - re-exported: the kernels read model.X_SIZE, model.L_MACH, ...
+    X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE, U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD,
+    U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION, U_RCS_X, U_RCS_Y, U_RCS_Z, U_SIZE, E_ALTITUDE, E_TEMPERATURE,
+    E_PRESSURE, E_DENSITY, E_SPEED_OF_SOUND, E_GRAVITY, E_SIZE, P_S_REF, P_B_REF, P_C_REF, P_COT_AFT_OF_MRC,
+    P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH, P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_SIZE, L_ALPHA, L_BETA,
+    L_AIRSPEED, L_MACH, L_DYNAMIC_PRESSURE, L_HEAT_FLUX, L_AXIAL_LOAD, L_THRUST, L_MASS_FLOW, L_X_CG, L_IXX, L_IYY,
+    L_IZZ, L_F_AERO, L_M_AERO, L_F_THRUST, L_M_THRUST, L_M_RCS, L_COEFF, L_SIZE, LOAD_NAMES, COEFF_DRAG,
+    COEFF_SIDE_FORCE, COEFF_LIFT, COEFF_ROLL, COEFF_PITCH, COEFF_YAW,
 )
-assert len(LOAD_NAMES) == L_SIZE
-assert L_COEFF == L_COEFF_OFFSET
 
 #: below this airspeed the aerodynamic angles and rate derivatives are not defined
 MIN_AIRSPEED = 1.0
@@ -159,9 +132,9 @@ def engine_canard_loads(state, actuators, params, veh, point, out):
     alpha, beta, mach, qdyn, x_cg = out[L_ALPHA], out[L_BETA], out[L_MACH], out[L_DYNAMIC_PRESSURE], out[L_X_CG]
     s_ref, b_ref, c_ref = params[P_S_REF], params[P_B_REF], params[P_C_REF]
     aero_total_coefficients(veh, point, mach, alpha, actuators[U_CANARD], out)
-    fx, fy, fz, mx, my, mz = aero_forces_moments_scalar(out[L_COEFF + C_D], out[L_COEFF + C_Y], out[L_COEFF + C_L],
-                                                        out[L_COEFF + C_ROLL], out[L_COEFF + C_PITCH],
-                                                        out[L_COEFF + C_YAW], qdyn, alpha, beta, s_ref, b_ref, c_ref,
+    fx, fy, fz, mx, my, mz = aero_forces_moments_scalar(out[L_COEFF + COEFF_DRAG], out[L_COEFF + COEFF_SIDE_FORCE], out[L_COEFF + COEFF_LIFT],
+                                                        out[L_COEFF + COEFF_ROLL], out[L_COEFF + COEFF_PITCH],
+                                                        out[L_COEFF + COEFF_YAW], qdyn, alpha, beta, s_ref, b_ref, c_ref,
                                                         x_cg)
     out[L_F_AERO], out[L_F_AERO + 1], out[L_F_AERO + 2] = fx, fy, fz
     out[L_M_AERO], out[L_M_AERO + 1], out[L_M_AERO + 2] = mx, my, mz
@@ -170,11 +143,8 @@ def engine_canard_loads(state, actuators, params, veh, point, out):
                                                               params[P_COT_AFT_OF_MRC])
     out[L_F_THRUST], out[L_F_THRUST + 1], out[L_F_THRUST + 2] = tfx, tfy, tfz
     out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = tmx, tmy, tmz
-    # eq 6.47 (rcs_moments' arithmetic)
-    qs = qdyn * s_ref
-    out[L_M_RCS] = qs * b_ref * actuators[U_RCS_X]
-    out[L_M_RCS + 1] = qs * c_ref * actuators[U_RCS_Y]
-    out[L_M_RCS + 2] = qs * b_ref * actuators[U_RCS_Z]
+    out[L_M_RCS], out[L_M_RCS + 1], out[L_M_RCS + 2] = rcs_moments(
+        actuators[U_RCS_X], actuators[U_RCS_Y], actuators[U_RCS_Z], qdyn, s_ref, b_ref, c_ref)
     out[L_AXIAL_LOAD] = axial_load_factor(out[L_F_AERO] + out[L_F_THRUST], state[X_MASS])
     out[L_THRUST] = thrust
     out[L_MASS_FLOW] = mass_flow

@@ -18,14 +18,6 @@ from ...runtime.jit import kernel
 
 from ..environment.earth import G0
 from .bundle import EN_CT, engine_value, isp_value
-from .tables import table_ids
-
-K_CT, K_ISP, K_DCT_DPHI = range(3)
-PROPULSION_TABLES = ("CT", "Isp", "dCT/dequivalence_ratio")
-
-
-def propulsion_table_ids(bank) -> np.ndarray:
-    return table_ids(bank, PROPULSION_TABLES, "propulsion tables")
 
 
 @kernel
@@ -41,7 +33,6 @@ def engine_thrust_and_mass_flow(veh, point, mach, dynamic_pressure, equivalence_
     return thrust, thrust / (isp * G0)
 
 
-thrust_and_mass_flow = engine_thrust_and_mass_flow
 
 
 @kernel

@@ -3,9 +3,11 @@
 The CSVs in ``tables/`` (digitized from the TM, see ``tables/README.md``) are long-format: one
 row per point with grid columns (``mach``, ``alpha_deg``, ``delta_deg``,
 ``dynamic_pressure_pa``, ``equivalence_ratio``) and ``value``. They are loaded once into a
-:class:`TableBank`: every table (and every derivative table) lives in three flat arrays so
-that one compiled kernel, :func:`bank_lookup`, serves the Drake systems and the fused fast
-path alike. Angles are converted to radians at load time; nothing in degrees passes this module.
+:class:`TableBank`: every table (and every derivative table) lives in three flat arrays, and
+:meth:`TableBank.lookup` (the compiled :func:`bank_lookup`) gives any table by name. The simulations
+read the same tables fused by :mod:`nasp_drake.model.vehicle.bundle`, which locates each coordinate once
+per evaluation with the same :func:`locate` and the same arithmetic (tests/test_bundle.py holds the two
+equal). Angles are converted to radians at load time; nothing in degrees passes this module.
 
 Interpolation is linear, bilinear and trilinear (thesis eqs 7.2-7.4). Outside the tabulated
 range each axis follows thesis Table 4.4:
@@ -118,47 +120,10 @@ def derivative_name(table: str, axis: str) -> str:
 
 # ----------------------------------------------------------------------------- kernels
 
-@njit(cache=True)
-def locate(grid, x, mode, lower_limit, upper_limit):
-    """Interval index i and weight t with value = (1 - t) v[i] + t v[i+1] (t outside [0, 1] extrapolates)."""
-    return locate_in(grid, 0, grid.shape[0], x, mode, lower_limit, upper_limit)
-
-
-@njit(cache=True)
-def locate_in(axes, offset, n, x, mode, lower_limit, upper_limit):
-    """:func:`locate` on the grid axes[offset:offset + n] (no slice object on the hot path)."""
-    if n == 1:
-        return 0, 0.0
-    if mode == LINEAR_LIMITED:
-        if x < lower_limit:
-            x = lower_limit
-        elif x > upper_limit:
-            x = upper_limit
-    first = axes[offset]
-    last = axes[offset + n - 1]
-    if x <= first:
-        if mode == LINEAR_LIMITED:
-            return 0, (x - first) / (axes[offset + 1] - first)
-        return 0, 0.0
-    if x >= last:
-        if mode == LINEAR_LIMITED or mode == LINEAR_ABOVE:
-            return n - 2, (x - axes[offset + n - 2]) / (last - axes[offset + n - 2])
-        return n - 2, 1.0
-    lo = 0
-    hi = n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) >> 1
-        if axes[offset + mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    g0 = axes[offset + lo]
-    return lo, (x - g0) / (axes[offset + lo + 1] - g0)
-
-
 @register_jitable
 def locate_hinted(grid, x, mode, lower_limit, upper_limit, hint):
-    """:func:`locate` that tries the interval ``hint`` before the binary search (same result, fewer branches).
+    """The interval of ``x`` in ``grid`` (see :func:`locate`), trying the interval ``hint`` before the binary
+    search (same result, fewer branches).
 
     Inside the grid the search finds the one interval with grid[i] <= x < grid[i + 1]; when ``hint``
     is that interval it is returned directly. ``hint`` < 0 or out of range: plain search.
@@ -196,6 +161,13 @@ def locate_hinted(grid, x, mode, lower_limit, upper_limit, hint):
     return lo, (x - g0) / (grid[lo + 1] - g0)
 
 
+@register_jitable
+def locate(grid, x, mode, lower_limit, upper_limit):
+    """Interval index i and weight t with value = (1 - t) v[i] + t v[i+1] (t outside [0, 1] extrapolates), by
+    the per-axis rules of thesis Table 4.4 (``mode``): :func:`locate_hinted` without a hint."""
+    return locate_hinted(grid, x, mode, lower_limit, upper_limit, -1)
+
+
 # meta layout per table: [ndim, value_offset, (axis_offset, axis_length, mode) * 3]
 META_WIDTH = 11
 
@@ -211,11 +183,11 @@ def bank_lookup(meta, axes, limits, values, table, x0, x1, x2):
     ndim = meta[table, 0]
     voff = meta[table, 1]
     a0, n0 = meta[table, 2], meta[table, 3]
-    i0, t0 = locate_in(axes, a0, n0, x0, meta[table, 4], limits[table, 0], limits[table, 1])
+    i0, t0 = locate(axes[a0:a0 + n0], x0, meta[table, 4], limits[table, 0], limits[table, 1])
     if ndim == 1:
         return (1.0 - t0) * values[voff + i0] + t0 * values[voff + i0 + 1] if n0 > 1 else values[voff]
     a1, n1 = meta[table, 5], meta[table, 6]
-    i1, t1 = locate_in(axes, a1, n1, x1, meta[table, 7], limits[table, 2], limits[table, 3])
+    i1, t1 = locate(axes[a1:a1 + n1], x1, meta[table, 7], limits[table, 2], limits[table, 3])
     j1 = 1 if n1 > 1 else 0
     j0 = 1 if n0 > 1 else 0
     if ndim == 2:
@@ -224,7 +196,7 @@ def bank_lookup(meta, axes, limits, values, table, x0, x1, x2):
         hi = (1.0 - t1) * values[b + j0 * n1] + t1 * values[b + j0 * n1 + j1]
         return (1.0 - t0) * lo + t0 * hi
     a2, n2 = meta[table, 8], meta[table, 9]
-    i2, t2 = locate_in(axes, a2, n2, x2, meta[table, 10], limits[table, 4], limits[table, 5])
+    i2, t2 = locate(axes[a2:a2 + n2], x2, meta[table, 10], limits[table, 4], limits[table, 5])
     j2 = 1 if n2 > 1 else 0
     s1 = n2
     s0 = n1 * n2
