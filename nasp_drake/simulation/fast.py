@@ -129,16 +129,19 @@ def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log
     x = x0.copy()
     n_log = n_steps // log_every + 2
     log = np.empty((n_log, OPEN_LOOP_LOG_SIZE))
-    code, steps, k_log = _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every,
-                                          new_step_scratch(), np.empty_like(x), np.empty(M.E_SIZE),
-                                          np.empty(M.L_SIZE), V.new_aero_point_kernel(), np.zeros(B.B_SIZE), log)
+    scratch = LoopScratch(u.copy(), np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
+                          np.zeros(C.C_SIZE))
+    code, steps, k_log = _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every, scratch,
+                                          LoopRecord(log, np.zeros(MAX_SIZE), np.zeros(B.B_SIZE)))
     return code, steps, x, log[:k_log]
 
 
 @kernel
-def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every, work, x_new, env, loads, point,
-                     budget, log):
-    """The loop of :func:`propagate_open_loop` on its scratch (x advanced in place); (code, steps, log rows)."""
+def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every, scratch, record):
+    """The loop of :func:`propagate_open_loop` (x advanced in place, ``record.log`` written; ``scratch`` a
+    LoopScratch, of which the open loop uses the step's and the evaluation's arrays); (code, steps, log rows)."""
+    work, x_new, ev, log, budget = scratch.step, scratch.x_new, scratch.evaluation, record.log, record.budget
+    env, loads, point = ev.env, ev.loads, ev.point
     log[0, LOG_T] = 0.0
     copy_into_row(log, 0, LOG_X, x)
     k_log = 1
