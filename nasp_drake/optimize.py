@@ -81,9 +81,13 @@ def _parse(argv):
     parser.add_argument("--failure-rule", choices=("strict", "thesis"),
                         help="which ascents are penalised: strict (default: not reaching the target altitude or a "
                              "Table 8.6 limit broken by > 2 %%) or thesis (eq 5.14)")
+    parser.add_argument("--insertion", choices=("true", "thesis"),
+                        help="insertion burn at 120 km: true (default: onto the circular orbit, horizontal, in the "
+                             "plane) or thesis (along the velocity, eq 5.23 as printed: an ascent still climbing keeps "
+                             "an eccentric orbit); the report gives the payload with both")
     parser.add_argument("--tables", help="directory of the vehicle tables")
     parser.add_argument("--control-law", choices=("robust", "thesis"),
-                        help="G&C laws: robust (default, issue 12) or thesis (chapter 6 as printed)")
+                        help="G&C laws: robust (default, docs/control_robustness.md) or thesis (chapter 6 as printed)")
     parser.add_argument("--mass-preset", help="take-off and empty mass: thesis-ch8 (default: 133,800 / 58,968 kg, "
                         "thesis Tables 8.4-8.5, the masses of the chapter-8 results) or thesis-ch4 (136,079 / 59,968 kg)")
     parser.add_argument("--take-off-mass-kg", type=float, help="take-off mass [kg] (overrides the preset)")

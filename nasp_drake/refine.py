@@ -26,7 +26,10 @@ generation and all refinement points; the front of the global search alone is ke
    ``--accuracy F2`` aims the refinement at the report's selection (accurate individuals, f2 <= F2,
    thesis 8.3.4): it starts from the front members that meet F2 and, where too few do, from the most
    accurate others, which first search their way down to F2 (a lexicographic penalty) and then
-   minimise f1 under it.
+   minimise f1 under it. ``--node-tolerance-deg T [--inclination-tolerance-deg I]`` aims it at the
+   report's selection instead: the most payload with |node error| <= T and |inclination error| <= I
+   (degrees), from the feasible points of the last generation and the Sobol sample with the most
+   payload within them, or the nearest to them, which first search their way in.
 
 The run's own problem (scenario, target orbit, bounds, masses, settings) is read back from its
 ``checkpoint.pkl``, so the refinement flies exactly the ascents the optimiser flew.
@@ -35,6 +38,7 @@ The run's own problem (scenario, target orbit, bounds, masses, settings) is read
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -48,11 +52,17 @@ def main(argv=None) -> int:
     parser.add_argument("--local-iterations", type=int, default=8, help="compass polls per member (default 8)")
     parser.add_argument("--box", default="thesis", choices=("thesis", "derived"),
                         help="thesis: Tables 8.13/8.14; derived: the thesis's rule on this run (default thesis)")
-    parser.add_argument("--seed", type=int, default=2022, help="Sobol scrambling seed (default 2022)")
+    parser.add_argument("--seed", type=int, default=2022, help="seed of the refinement (default 2022); each run's Sobol sample is scrambled by it together with the "
+                        "run's own optimiser seed and launch time, so no two runs share a sample")
     parser.add_argument("--accuracy", type=float, default=None, metavar="F2",
                         help="start the local refinement from front members with f2 <= F2 (the report's 0.02), "
                              "or drive the most accurate ones down to it first (default: spread along the front)")
-    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--node-tolerance-deg", type=float, default=None,
+                        help="local refinement for the report's selection: maximise payload within this |node error| "
+                             "[deg] (and --inclination-tolerance-deg; default 0.1 when only this is given)")
+    parser.add_argument("--inclination-tolerance-deg", type=float, default=None,
+                        help="with the node tolerance: the largest |inclination error| [deg] (default 0.1)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
     args = parser.parse_args(argv)
     for name in ("sobol", "local", "local_iterations"):
         if getattr(args, name) < 0:
@@ -61,6 +71,14 @@ def main(argv=None) -> int:
         parser.exit(2, f"error: --accuracy must be in (0, 1), got {args.accuracy}\n")
     if args.seed < 0:
         parser.exit(2, f"error: --seed must be >= 0, got {args.seed}\n")
+    tolerances = None
+    if args.node_tolerance_deg is not None or args.inclination_tolerance_deg is not None:
+        if args.accuracy is not None:
+            parser.exit(2, "error: give --accuracy (an f2 cap) or the tolerances, not both\n")
+        tolerances = (0.25 if args.node_tolerance_deg is None else args.node_tolerance_deg,
+                      0.1 if args.inclination_tolerance_deg is None else args.inclination_tolerance_deg)
+        if not all(math.isfinite(v) and 0.0 < v <= 180.0 for v in tolerances):
+            parser.exit(2, f"error: the tolerances must be in (0, 180] deg, got {tolerances}\n")
     path = args.path
     if not path.is_dir():
         parser.exit(2, f"error: {path}: no such directory\n")
@@ -70,7 +88,7 @@ def main(argv=None) -> int:
     for run in runs:
         try:
             out = refine_run(run, args.sobol, args.local, args.local_iterations, args.box, args.seed, args.quiet,
-                             args.accuracy)
+                             args.accuracy, tolerances)
         except RefineError as exc:
             print(f"error: {exc}", file=sys.stderr)
             continue

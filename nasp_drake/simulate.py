@@ -64,9 +64,20 @@ def ascent_summary(result) -> dict:
     out["maxima"] = {"dynamic_pressure_pa": result.max_dynamic_pressure_pa, "heat_flux_wm2": result.max_heat_flux_wm2,
                      "axial_acceleration_g0": result.max_axial_acceleration_g0}
     out["objectives"] = {"f1": float(result.f1), "f2": float(result.f2), "payload_kg": float(result.payload_kg),
-                         "failed": bool(result.failed),
+                         "failed": bool(result.failed), "failure_reason": result.failure_reason,
+                         "insertion": result.insertion,
+                         "exact_orbit_payload_kg": float(result.exact_orbit_payload_kg),
+                         "payload_true_insertion_kg": float(result.payload_true_insertion_kg),
+                         "payload_thesis_insertion_kg": float(result.payload_thesis_insertion_kg),
                          "elements_after_circularisation": {k: float(v) for k, v in
                                                             result.kepler_after_circularisation.items()}}
+    out["orbit_after_insertion"] = {"perigee_altitude_m": float(result.perigee_altitude_m),
+                                    "apogee_altitude_m": float(result.apogee_altitude_m),
+                                    "eccentricity": float(result.eccentricity)}
+    out["accuracy"] = {"node_error_deg": float(result.node_error_deg),
+                       "inclination_error_deg": float(result.inclination_error_deg),
+                       "plane_error_deg": float(result.plane_error_deg)}
+    out["constraint_margins"] = result.constraint_margins()
     return out
 
 
@@ -119,7 +130,13 @@ def build_parser():
     from .model.vehicle.tables import TABLES_ENV
 
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.simulate", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--scenario", required=True, choices=SCENARIOS, help="which case to run")
+    parser.add_argument("--scenario", choices=SCENARIOS, help="which case to run (required unless --from-run)")
+    parser.add_argument("--from-run", type=Path, default=None, metavar="RUN_DIR",
+                        help="fly an individual of an optimisation run (a t0_*/seed_* folder) with every setting the "
+                             "run used (launch time, target orbit, masses, G&C law, failure rule, insertion, "
+                             "duration, tables); give the individual with --decision-vector or --individual")
+    parser.add_argument("--individual", choices=("efficient", "accurate", "balanced"), default=None,
+                        help="with --from-run: the run's selected individual of that name (individuals.json)")
     parser.add_argument("--out", required=True, type=Path, help="output folder (created)")
     parser.add_argument("--path", choices=PATHS, default="drake",
                         help="simulation path: the Drake Diagram (default) or the compiled fast loop (ascents)")
@@ -136,6 +153,17 @@ def build_parser():
     parser.add_argument("--delta-i0", type=_finite, default=None, help="lateral: initial inclination deviation [deg]")
     parser.add_argument("--steepness", type=_finite, default=None, help="lateral: steepness b of eq 5.26 [-]")
     parser.add_argument("--x-half", type=_finite, default=None, help="lateral: x_1/2 of eq 5.28, in (0, 1)")
+    parser.add_argument("--control-law", choices=("robust", "thesis"), default=None,
+                        help="G&C laws: robust (default, docs/control_robustness.md) or thesis (chapter 6 as printed)")
+    parser.add_argument("--failure-rule", choices=("strict", "thesis"), default=None,
+                        help="which ascents are failed: strict (default: not at 120 km or a Table 8.6 limit broken by "
+                             "> 2 %%) or thesis (eq 5.14)")
+    parser.add_argument("--insertion", choices=("true", "thesis"), default=None,
+                        help="insertion burn at 120 km: true (default: onto the circular orbit) or thesis (along the "
+                             "velocity, eq 5.23 as printed)")
+    parser.add_argument("--target-raan-deg", type=_finite, default=None,
+                        help="target RAAN [deg] in [0, 360) that f2 and the node error are measured against "
+                             "(default: thesis Table 8.11, 306 deg)")
     parser.add_argument("--dt", type=_positive(float), default=0.1, help="RK4 step [s] (default 0.1)")
     parser.add_argument("--launch-time", type=_launch_time, default=0.0, help="launch time t0 [s] (Earth orientation)")
     parser.add_argument("--log-every", type=_positive(int), default=10, help="log one row every N steps")
@@ -176,19 +204,89 @@ def _decision(args):
     return dataclasses.replace(base, **lateral)
 
 
+#: the flags a run's record sets: refused beside --from-run (the run's own settings are flown)
+_RUN_SETTINGS = ("scenario", "duration", "mass_preset", "delta_i0", "steepness", "x_half", "launch_time", "tables",
+                 "control_law", "failure_rule", "insertion", "target_raan_deg")
+
+
+def _from_run(args, argv):
+    """(scenario, decision, vehicle tables, record) of ``--from-run``."""
+    from .campaign.runs import RunRecordError, decision_of, read_run, run_tables
+
+    flags = {f"--{k.replace('_', '-')}" for k in _RUN_SETTINGS} | {"--dt"}
+    given = sorted({a.split("=")[0] for a in argv if a.split("=")[0] in flags})
+    if given:
+        raise ValueError(f"--from-run flies the run's own settings; {', '.join(given)} cannot change them (drop "
+                         "them, or fly the decision vector without --from-run)")
+    if (args.decision_vector is None) == (args.individual is None):
+        raise ValueError("--from-run needs the individual: --decision-vector FILE or --individual NAME (one of them)")
+    record = read_run(args.from_run)
+    if args.individual is not None:
+        path = Path(args.from_run) / "individuals.json"
+        try:
+            chosen = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise RunRecordError(f"{path}: unreadable ({exc})") from None
+        entry = chosen.get(args.individual)
+        while isinstance(entry, dict) and "same_as" in entry:
+            entry = chosen.get(entry["same_as"])
+        if not isinstance(entry, dict) or "decision" not in entry:
+            raise RunRecordError(f"{path} has no individual {args.individual!r} (the run found no feasible front?)")
+        decision = decision_of(record, entry["decision"])
+    else:
+        decision = read_decision_file(args.decision_vector)
+        if decision.lateral != record.lateral:
+            decision = dataclasses.replace(decision, lateral=record.lateral)
+    return record.scenario, decision, run_tables(record), record
+
+
+def _ascent_settings(args) -> dict:
+    """The AscentScenario fields the ascent flags set (control law, failure rule, insertion, target RAAN)."""
+    from .gnc.settings import GncSettings
+    from .outcome.objectives import TargetOrbit
+
+    out = {}
+    if args.control_law is not None:
+        out["settings"] = GncSettings(control_law=args.control_law)
+    if args.failure_rule is not None:
+        out["failure_rule"] = args.failure_rule
+    if args.insertion is not None:
+        out["insertion"] = args.insertion
+    if args.target_raan_deg is not None:
+        if not 0.0 <= args.target_raan_deg < 360.0:
+            raise ValueError(f"--target-raan-deg must be in [0, 360), got {args.target_raan_deg:g}")
+        out["target"] = TargetOrbit()._replace(raan=math.radians(args.target_raan_deg))
+    return out
+
+
 def run(args, argv) -> tuple:
     """Run what ``args`` asks; returns (trajectory DataFrame, summary, run record)."""
     from .simulation import runner
 
     started = time.time()
     masses = mass_preset(args.mass_preset)
-    duration = args.duration or DEFAULT_DURATION_S.get(args.scenario, MISSION.limits.duration_max_s)
+    from_run = None
+    if args.from_run is not None:
+        scenario, decision, tables, from_run = _from_run(args, argv)
+        args.tables, args.scenario = Path(tables), ("lateral" if from_run.lateral else "nominal")
+        duration = scenario.duration_s
+    elif args.scenario is None:
+        raise ValueError("--scenario is required (or --from-run RUN_DIR)")
+    elif args.individual is not None:
+        raise ValueError("--individual picks an individual of a run: give --from-run RUN_DIR")
+    else:
+        duration = args.duration or DEFAULT_DURATION_S.get(args.scenario, MISSION.limits.duration_max_s)
     n_steps = int(round(duration / args.dt))
-    if args.scenario in ASCENTS:
+    if from_run is not None:
+        pass
+    elif args.scenario in ASCENTS:
         decision = _decision(args)
         scenario = runner.scenario_with_masses(args.mass_preset, launch_time_s=args.launch_time, duration_s=duration,
-                                               dt_s=args.dt)
+                                               dt_s=args.dt, **_ascent_settings(args))
     else:
+        for flag in ("control_law", "failure_rule", "insertion", "target_raan_deg"):
+            if getattr(args, flag) is not None:
+                raise ValueError(f"--{flag.replace('_', '-')} applies to the nominal and lateral ascents only")
         if args.decision_vector or args.delta_i0 is not None or args.steepness is not None or args.x_half is not None:
             raise ValueError("--decision-vector, --delta-i0, --steepness and --x-half apply to the nominal and "
                              "lateral scenarios only")
@@ -217,6 +315,7 @@ def run(args, argv) -> tuple:
             bar.close()
     from .model.vehicle.tables import default_table_dir
     record = {"scenario_name": args.scenario, "path": args.path, "scenario": runner.scenario_record(scenario),
+              "from_run": (None if from_run is None else {"run_dir": str(from_run.run_dir), "source": from_run.source}),
               "decision": decision.to_dict() if decision is not None else None,
               "mass_preset": dataclasses.asdict(masses), "mission": MISSION.to_dict(),
               "tables": str(args.tables or default_table_dir()), "versions": versions(), "argv": list(argv),
@@ -234,9 +333,20 @@ def main(argv=None):
         write_outputs(out, trajectory, summary, record)
     except (ValueError, TypeError, KeyError) as exc:  # TableError is a ValueError
         parser.exit(2, f"error: {exc}\n")
-    if not args.quiet:
+    # the result, also under --quiet (which silences progress only)
+    objectives = summary.get("objectives")
+    if objectives is None:
         print(f"{summary['termination_reason']} at t = {summary['time_s']:.1f} s; "
               f"wrote {out}/trajectory.csv, summary.json, run.json")
+    else:
+        verdict = (f"FAILED ({objectives['failure_reason']})" if objectives["failed"] else
+                   f"orbit: payload {objectives['payload_kg']:,.0f} kg ({objectives['insertion']} insertion), "
+                   f"{objectives['exact_orbit_payload_kg']:,.0f} kg to the exact target orbit, node error "
+                   f"{summary['accuracy']['node_error_deg']:+.3f} deg, inclination error "
+                   f"{summary['accuracy']['inclination_error_deg']:+.3f} deg, perigee "
+                   f"{summary['orbit_after_insertion']['perigee_altitude_m'] / 1e3:.1f} km")
+        print(f"{summary['termination_reason']} at t = {summary['time_s']:.1f} s: {verdict}; f1 {objectives['f1']:.4f}, "
+              f"f2 {objectives['f2']:.4f}; wrote {out}/trajectory.csv, summary.json, run.json")
     return 0
 
 

@@ -60,11 +60,15 @@ def case_key(case: dict) -> str:
 def run_case(case: dict) -> dict:
     """One perturbed ascent on the fast path (picklable: runs in worker processes or on Dask)."""
     from nasp_drake.gnc.decision import Decision
-    from nasp_drake.simulation.evaluate import AscentScenario, evaluate
+    from nasp_drake.simulation.scenario import AscentScenario
+    from nasp_drake.simulation.evaluate import evaluate
 
     decision = Decision(**case["decision"])
-    scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"),
-                              duration_s=float(case.get("duration_s", 4000.0)))
+    if "scenario" in case:  # the whole scenario (a run's own settings with --from-run)
+        scenario = AscentScenario.from_record(case["scenario"])
+    else:
+        scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"),
+                                  duration_s=float(case.get("duration_s", 4000.0)))
     scenario, decision = catalogue.apply_all(scenario, decision, case["levels"])
     result = evaluate(decision, scenario, _vehicle(case["tables"]), trajectory=True, log_every=case.get("log_every", 20))
     traj = result.trajectory
@@ -278,7 +282,6 @@ def main(argv=None):
                                  "and run.json, in a t0_*/seed_* folder of an optimize --out)")
             try:
                 individuals = json.loads((args.from_run / "individuals.json").read_text())
-                meta = json.loads((args.from_run / "run.json").read_text())
             except (OSError, json.JSONDecodeError) as exc:
                 raise ValueError(f"--from-run {args.from_run}: cannot read it: {exc}") from None
             entry = individuals.get(args.individual)
@@ -288,15 +291,28 @@ def main(argv=None):
                 raise ValueError(f"{args.from_run} has no {args.individual!r} individual; it has "
                                  f"{sorted(k for k, v in individuals.items() if 'decision' in v)}")
             decision = Decision(**entry["decision"])
-            launch_time = meta["launch_time_s"] if launch_time is None else launch_time
+            from nasp_drake.campaign.runs import read_run, run_tables
+            record = read_run(args.from_run)  # the run's own settings: masses, G&C law, target node, insertion, ...
+            for flag, given in (("--failure-rule", args.failure_rule != "strict"), ("--duration", args.duration != 4000.0)):
+                if given:
+                    raise ValueError(f"--from-run flies the run's own settings; {flag} cannot change them")
+            run_scenario = record.scenario
+            launch_time = record.launch_time_s if launch_time is None else launch_time
+            if args.tables is None:
+                args.tables = run_tables(record)
         elif args.decision_vector:
             decision = Decision.from_json(args.decision_vector)
         else:
             decision = nominal_decision()
         launch_time = 0.0 if launch_time is None else launch_time
         tables = str(args.tables or DEFAULT_TABLE_DIR)
+        from nasp_drake.simulation.scenario import AscentScenario
+        scenario = (dataclasses.replace(run_scenario, launch_time_s=float(launch_time)) if args.from_run else
+                    AscentScenario(launch_time_s=float(launch_time), failure_rule=args.failure_rule,
+                                   duration_s=float(args.duration)))
         base = {"decision": dataclasses.asdict(decision), "launch_time_s": launch_time, "tables": tables,
-                "failure_rule": args.failure_rule, "duration_s": args.duration}
+                "failure_rule": scenario.failure_rule, "duration_s": scenario.duration_s,
+                "scenario": scenario.to_record()}
         dists = []
         if args.param:
             p = catalogue.get(args.param)

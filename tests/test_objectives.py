@@ -7,6 +7,7 @@ import pytest
 
 from nasp_drake.model import orbit as O
 from nasp_drake.model.environment.earth import G0, MU_EARTH, R_EARTH_MEAN
+from nasp_drake.outcome import insertion as N
 from nasp_drake.outcome import objectives as J
 from nasp_drake.outcome import termination as T
 
@@ -86,10 +87,10 @@ def test_overspeed_brakes_and_pays_for_it():
 
 
 def test_helpers_of_eqs_5_22_5_23():
-    assert J.mass_after_burn(1000.0, ISP_G0, 465.0, G0) == pytest.approx(1000.0 / math.e)
-    assert J.mass_after_burn(1000.0, -ISP_G0, 465.0, G0) == pytest.approx(1000.0 / math.e)  # braking costs too
-    assert J.maximum_delta_v(1000.0 * math.e, 1000.0, 465.0, G0) == pytest.approx(ISP_G0)
-    assert J.maximum_delta_v(900.0, 1000.0, 465.0, G0) == 0.0
+    assert N.mass_after_burn(1000.0, ISP_G0, 465.0, G0) == pytest.approx(1000.0 / math.e)
+    assert N.mass_after_burn(1000.0, -ISP_G0, 465.0, G0) == pytest.approx(1000.0 / math.e)  # braking costs too
+    assert N.maximum_delta_v(1000.0 * math.e, 1000.0, 465.0, G0) == pytest.approx(ISP_G0)
+    assert N.maximum_delta_v(900.0, 1000.0, 465.0, G0) == 0.0
 
 
 # ---------------------------------------------------------------- f1, payload

@@ -11,13 +11,17 @@ from nasp_drake import report as report_command
 from nasp_drake.campaign import refine as R
 from nasp_drake.campaign import report
 from nasp_drake.gnc.decision import LONGITUDINAL_NAMES
+from nasp_drake.simulation.scenario import AscentScenario
 
 EXAMPLE = "examples/decision_t0_0_reaches_orbit.json"
 
 
-def _individual(rng, reason, f1, f2, payload, failed=False):
-    row = {n: float(rng.uniform(0, 1)) for n in LONGITUDINAL_NAMES}
-    row.update(f1=f1, f2=f2, termination_reason=reason, payload_kg=payload, final_altitude_m=120e3, failed=failed)
+def _individual(rng, reason, f1, f2, payload, failed=False, node=0.0, incl=0.0):
+    example = json.loads(open(EXAMPLE).read())  # a decision in its domain, moved a little: distinct individuals
+    row = {n: float(example[n]) * (1.0 + 0.01 * rng.uniform(-1, 1)) for n in LONGITUDINAL_NAMES}
+    row.update(f1=f1, f2=f2, termination_reason=reason, payload_kg=payload, final_altitude_m=120e3, failed=failed,
+               node_error_deg=node, inclination_error_deg=incl, exact_orbit_payload_kg=payload - 100.0,
+               perigee_altitude_m=120e3)
     return row
 
 
@@ -36,32 +40,46 @@ def _write_run(root, t0, seed, rows_per_gen, finished):
 
 def test_report_of_a_finished_and_an_interrupted_launch_time(tmp_path):
     rng = np.random.default_rng(1)
-    good = [_individual(rng, "target_altitude_reached", f1, f2, p) for f1, f2, p in
-            ((0.90, 0.030, 7600.0), (0.92, 0.010, 6100.0), (0.97, 0.008, 2300.0))]
+    good = [_individual(rng, "target_altitude_reached", f1, f2, p, incl=i) for f1, f2, p, i in
+            ((0.90, 0.030, 7600.0, 0.3), (0.92, 0.010, 6100.0, 0.05), (0.97, 0.008, 2300.0, -0.02))]
     bad = [_individual(rng, "time_limit", 0.5, 0.9, 0.0, failed=True),
            _individual(rng, "target_altitude_reached", 0.80, 0.001, 0.0, failed=True)]  # flagged: never selected
     _write_run(tmp_path, 0.0, 100, [bad, good + bad], finished=True)
     _write_run(tmp_path, 3600.0, 100, [bad, [good[1]] + bad], finished=False)  # interrupted: no front.csv
     out = report.build_report(tmp_path, simulate=False, quiet=True)
     payload = out["payload"].set_index("launch_time_s")
-    # only f2 <= 0.02 counts as reaching the target orbit (thesis 8.3.4): of (0.92, 0.010) and (0.97, 0.008)
-    # the knee (fewer than three points: the most accurate) is the 0.97 one; the 0.90 one misses the orbit
-    assert payload.loc[0.0, "accurate"] == 2
-    assert payload.loc[0.0, "selected_payload_kg"] == 2300.0
+    # the selection: the most payload within the tolerances (a longitudinal run: |inclination error| <= 0.1 deg);
+    # the 7,600 kg ascent is 0.3 deg off the target inclination
+    assert payload.loc[0.0, "within_tolerance"] == 2
+    assert payload.loc[0.0, "selected_payload_kg"] == 6100.0
+    assert payload.loc[0.0, "selected_exact_orbit_payload_kg"] == 6000.0
     assert payload.loc[0.0, "best_payload_kg"] == 7600.0 and payload.loc[0.0, "best_payload_f2"] == 0.030
-    # the accurate end of the front: the most payload with f2 <= 0.02
-    assert payload.loc[0.0, "best_accurate_payload_kg"] == 6100.0 and payload.loc[0.0, "best_accurate_f2"] == 0.010
+    # beside it the thesis's selection: the knee of the front members with f2 <= 0.02 (fewer than three: the most
+    # accurate, the 0.97 one)
+    assert payload.loc[0.0, "accurate"] == 2 and payload.loc[0.0, "thesis_knee_payload_kg"] == 2300.0
     assert payload.loc[0.0, "feasible"] == 3  # the failed one at 120 km does not count
     assert payload.loc[3600.0, "selected_payload_kg"] == 6100.0
-    assert payload.loc[3600.0, "payload_cost_kg"] == 2300.0 - 6100.0
+    assert payload.loc[3600.0, "payload_cost_kg"] == 0.0
+    # a wider inclination tolerance admits the 7,600 kg ascent
+    wide = report.build_report(tmp_path, simulate=False, quiet=True, inclination_tolerance_deg=0.5)
+    assert wide["payload"].set_index("launch_time_s").loc[0.0, "selected_payload_kg"] == 7600.0
     runs = out["runs"].set_index("launch_time_s")
     assert runs.loc[0.0, "state"] == "finished" and runs.loc[3600.0, "state"] == "interrupted"
     text = (tmp_path / "report" / "report.md").read_text()
     assert "| 0 | 100 | finished | 1 |" in text and "| 3600 | 100 | interrupted | 1 |" in text
     assert "5,106" in text and "3,426" in text  # thesis Table 8.15 beside ours
+    # each selection's decision vector and the command that flies it again with its run's settings
+    assert (tmp_path / "report" / "selected_t0_0s.json").exists()
+    assert "python -m nasp_drake.simulate --from-run" in text
     for name in ("payload.csv", "budget.csv", "raan_comparison.csv", "fronts.png", "payload_vs_launch_time.png",
                  "raan_comparison.png", "budget.png", "altitude_velocity.png"):
         assert (tmp_path / "report" / name).exists(), name
+
+
+def test_report_refuses_tolerances_outside_their_range(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        report_command.main([str(tmp_path), "--node-tolerance-deg", "0"])
+    assert exc.value.code == 2 and "--node-tolerance-deg must be in (0, 180]" in capsys.readouterr().err
 
 
 def test_report_of_a_launch_time_without_feasible_individuals(tmp_path):
@@ -173,14 +191,18 @@ def test_report_flies_the_selected_individual_and_its_budget_closes(tmp_path):
     fast path (mass preset of its run.json) and its delta-V budget closes to the speed after circularisation."""
     x = json.loads(open(EXAMPLE).read())
     row = {n: float(x[n]) for n in LONGITUDINAL_NAMES}
-    row.update(f1=0.97, f2=0.0106, termination_reason="target_altitude_reached", payload_kg=2527.0, failed=False)
+    row.update(f1=0.97, f2=0.0106, termination_reason="target_altitude_reached", payload_kg=2470.0, failed=False)
     run = _write_run(tmp_path, 0.0, 100, [[row]], finished=True)
     meta = json.loads((run / "run.json").read_text())
     meta["masses"] = {"preset": "thesis-ch4", "take_off_mass_kg": 136079.0, "empty_mass_kg": 59968.0}
+    meta["scenario"] = AscentScenario(take_off_mass_kg=136079.0, empty_mass_kg=59968.0).to_record()  # as optimize records
     (run / "run.json").write_text(json.dumps(meta))
-    out = report.build_report(tmp_path, simulate=True, quiet=True)
+    # its CSV row predates the accuracy columns: the report flies it for them; the example is a longitudinal
+    # decision 1.5 deg off the target inclination, so a 2 deg tolerance selects it
+    out = report.build_report(tmp_path, simulate=True, quiet=True, inclination_tolerance_deg=2.0)
     p = out["payload"].iloc[0]
     assert p["reflown_reason"] == "target_altitude_reached" and p["reflown_payload_kg"] > 0.0
+    assert p["inclination_error_deg"] == pytest.approx(-1.54, abs=0.01) and p["perigee_km"] == pytest.approx(120.0, abs=0.1)
     b = out["budget"].iloc[0]
     assert abs(b["closure_ground_rel"]) < 5e-3 and abs(b["closure_inertial_rel"]) < 5e-3
     assert b["dv_initial_ground_ms"] == pytest.approx(170.0, rel=1e-6) and b["thesis_ideal_ms"] == 11289

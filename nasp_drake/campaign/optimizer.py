@@ -76,7 +76,9 @@ class RunConfig:
     take_off_mass_kg: float | None = None  # [kg] overrides the preset's take-off mass
     empty_mass_kg: float | None = None  # [kg] overrides the preset's empty mass
     quiet: bool = False
-    failure_rule: str = "strict"  # gnc.objectives.FAILURE_RULES: "strict" (default) or "thesis" (eq 5.14)
+    failure_rule: str = "strict"  # outcome.objectives.FAILURE_RULES: "strict" (default) or "thesis" (eq 5.14)
+    #: outcome.objectives.INSERTIONS: "true" (default: onto the circular target-altitude orbit) or "thesis" (eq 5.23)
+    insertion: str = "true"
     mock_decision_vector: str | None = None  # JSON decision vector of the lateral mock run (default: Table 8.13 centre)
 
 
@@ -95,7 +97,7 @@ def _check_types(values: dict, source: str):
         if key in values and not is_int(values[key]):
             fail(key, "a whole number")
     for key in ("algorithm", "bounds", "tables", "out", "failure_rule", "mock_decision_vector", "control_law",
-                "mass_preset"):
+                "mass_preset", "insertion"):
         if key in values and not isinstance(values[key], str):
             fail(key, "a string")
     for key in ("lateral", "quiet"):
@@ -121,7 +123,7 @@ def _check_types(values: dict, source: str):
 
 def validate_config(config: RunConfig):
     """Every setting in its accepted range (raises OptimizeError naming the setting and the range)."""
-    from ..outcome.objectives import FAILURE_RULES
+    from ..outcome.objectives import FAILURE_RULES, INSERTIONS
     from .problem import resolve_bounds
     if config.population < 5:
         raise OptimizeError(f"--population must be at least 5 (MOEA/D neighbourhoods), got {config.population}")
@@ -131,6 +133,8 @@ def validate_config(config: RunConfig):
         raise OptimizeError(f"algorithm must be moead or moead_gen, got {config.algorithm!r}")
     if config.failure_rule not in FAILURE_RULES:
         raise OptimizeError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {config.failure_rule!r}")
+    if config.insertion not in INSERTIONS:
+        raise OptimizeError(f"insertion must be one of {', '.join(INSERTIONS)}, got {config.insertion!r}")
     if not (math.isfinite(config.duration_s) and 0.0 < config.duration_s <= 4000.0):
         raise OptimizeError(f"--duration must be in (0, 4000] s (thesis Table 5.11), got {config.duration_s}")
     if config.control_law not in ("robust", "thesis"):
@@ -186,7 +190,8 @@ def plan_text(config: RunConfig) -> str:
     hours = ascents * SECONDS_PER_ASCENT / 3600.0
     return (f"optimize: {len(config.launch_times)} launch time(s) x {len(config.seeds)} seed(s), population "
             f"{config.population} x {config.generations} generation(s) = {ascents:,} ascents ({config.algorithm}, "
-            f"{'lateral' if config.lateral else 'longitudinal'}, {config.failure_rule} failure rule), about "
+            f"{'lateral' if config.lateral else 'longitudinal'}, {config.failure_rule} failure rule, {config.insertion} "
+            f"insertion), about "
             f"{hours:.2g} CPU-hours at {SECONDS_PER_ASCENT} s per ascent, into {config.out}")
 
 
@@ -244,21 +249,16 @@ def _current_results(problem, pop) -> dict:
 
 
 def _population_table(problem, pop) -> pd.DataFrame:
-    """One row per individual; every row says whether it failed and why (issue 16)."""
-    x, f = pop.get_x(), pop.get_f()
+    """One row per individual: decision by name, pygmo's (f1, f2), and the outcome columns of
+    simulation.scenario.AscentResult.outcome_row (every row says whether it failed and why)."""
+    from ..simulation.scenario import invalid_outcome_row
+
     rows = []
-    for xi, fi in zip(x, f):
+    for xi, fi in zip(pop.get_x(), pop.get_f()):
         r = problem.last_results.get(np.asarray(xi, dtype=float).tobytes())
         row = dict(zip(problem.names, map(float, xi)))
-        row.update(f1=float(fi[0]), f2=float(fi[1]),
-                   termination_reason=(r.termination_reason if r is not None else "invalid_decision"),
-                   failed=(bool(r.failed) if r is not None else True),
-                   failure_reason=(r.failure_reason if r is not None else "invalid_decision"),
-                   payload_kg=(r.payload_kg if r is not None else 0.0),
-                   final_altitude_m=(r.final_altitude_m if r is not None else float("nan")),
-                   max_dynamic_pressure_pa=(r.max_dynamic_pressure_pa if r is not None else float("nan")),
-                   max_heat_flux_wm2=(r.max_heat_flux_wm2 if r is not None else float("nan")),
-                   max_axial_acceleration_g0=(r.max_axial_acceleration_g0 if r is not None else float("nan")))
+        row.update(r.outcome_row() if r is not None else invalid_outcome_row())
+        row.update(f1=float(fi[0]), f2=float(fi[1]))
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -322,7 +322,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         from ..gnc.settings import GncSettings
         take_off, empty = run_masses(config)
         base = AscentScenario(launch_time_s=float(launch_time), failure_rule=config.failure_rule,
-                              settings=GncSettings(control_law=config.control_law),
+                              settings=GncSettings(control_law=config.control_law), insertion=config.insertion,
                               take_off_mass_kg=take_off, empty_mass_kg=empty, duration_s=float(config.duration_s))
         if config.lateral:
             if config.target_raan_deg is not None:
@@ -354,7 +354,9 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         meta = {"config": dataclasses.asdict(config), "launch_time_s": launch_time, "seed": seed,
                 "target_orbit": {**{k: float(v) for k, v in scenario.target._asdict().items()}, "raan_rad": target_raan,
                                  "raan_deg": math.degrees(target_raan), "raan_source": source},
-                "failure_rule": config.failure_rule, "control_law": config.control_law,
+                "failure_rule": config.failure_rule, "control_law": config.control_law, "insertion": config.insertion,
+                # every setting of the scenario the run flies: report, refine, sweep and simulate --from-run read it
+                "scenario": scenario.to_record(), "lateral": bool(config.lateral), "tables": str(config.tables),
                 "masses": {"preset": config.mass_preset, "take_off_mass_kg": scenario.take_off_mass_kg,
                            "empty_mass_kg": scenario.empty_mass_kg,
                            "presets": {k: dataclasses.asdict(v) for k, v in _mass_presets().items()}},
@@ -437,7 +439,7 @@ def finish_run(config: RunConfig, run_dir: Path, table: pd.DataFrame, problem):
 
 #: the settings a flag can give (RunConfig field = argparse dest)
 _FLAG_KEYS = ("out", "population", "generations", "seeds", "algorithm", "lateral", "launch_times", "bounds",
-              "target_raan_deg", "tables", "quiet", "failure_rule", "mock_decision_vector", "control_law",
+              "target_raan_deg", "tables", "quiet", "failure_rule", "insertion", "mock_decision_vector", "control_law",
               "mass_preset", "take_off_mass_kg", "empty_mass_kg", "duration_s")
 
 

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import pickle
 from pathlib import Path
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..runtime.records import atomic_write
+from ..runtime.records import atomic_write, derived_seed
 from .pareto import TARGET_ALTITUDE_REASON, feasible_mask, pareto_front
 
 from ..gnc.decision import TABLE_8_13
@@ -87,6 +88,7 @@ def derived_box(problem, individuals: pd.DataFrame) -> tuple[np.ndarray, np.ndar
 def evaluate_points(problem, points: np.ndarray) -> pd.DataFrame:
     """Fly ``points`` (rows in the problem's layout) on the fast path; a generation-file-like table."""
     from ..simulation.evaluate import evaluate_batch
+    from ..simulation.scenario import invalid_outcome_row
 
     points = np.atleast_2d(np.asarray(points, dtype=float))
     decisions = [problem._decode(x) for x in points]
@@ -96,11 +98,7 @@ def evaluate_points(problem, points: np.ndarray) -> pd.DataFrame:
     for x, d in zip(points, decisions):
         r = next(results) if d is not None else None
         row = dict(zip(problem.names, map(float, x)))
-        if r is None:
-            row.update(f1=1.0, f2=1.0, termination_reason="invalid_decision", payload_kg=0.0, failed=True)
-        else:
-            row.update(f1=float(r.f1), f2=float(r.f2), termination_reason=r.termination_reason,
-                       payload_kg=float(r.payload_kg), failed=bool(r.failed))
+        row.update(r.outcome_row() if r is not None else invalid_outcome_row())
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -119,17 +117,39 @@ def sobol_points(lower, upper, n: int, seed: int) -> np.ndarray:
     return lower + unit * (upper - lower)
 
 
-def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, min_step=0.003,
-                   log: list | None = None, reach: bool = False):
-    """Epsilon-constraint compass search from x0: minimise f1 with f2 <= f2_cap and a feasible ascent.
+def f2_violation(cap: float):
+    """The constraint f2 <= cap as a violation (0 where met, f2 - cap above it)."""
+    def violation(table: pd.DataFrame) -> np.ndarray:
+        return np.maximum(table["f2"].to_numpy(dtype=float) - cap, 0.0)
+    return violation
 
-    ``reach=True`` starts from a point that does not meet the cap yet: a feasible point above the cap
-    scores ``REACH_OFFSET + f2`` (worse than any point under the cap, f1 <= 1), so the search first
-    drives f2 down to the cap and then minimises f1 under it (a lexicographic penalty; infeasible points
+
+def tolerance_violation(node_tolerance_deg: float, inclination_tolerance_deg: float, lateral: bool = True):
+    """The constraints |node error| <= tol and |inclination error| <= tol (degrees) as one violation: the sum of
+    the excesses, each over its tolerance (0 where both are met; the node only for a lateral problem)."""
+    def violation(table: pd.DataFrame) -> np.ndarray:
+        incl = np.abs(table["inclination_error_deg"].to_numpy(dtype=float))
+        out = np.maximum(incl - inclination_tolerance_deg, 0.0) / inclination_tolerance_deg
+        if lateral:
+            node = np.abs(table["node_error_deg"].to_numpy(dtype=float))
+            out = out + np.maximum(node - node_tolerance_deg, 0.0) / node_tolerance_deg
+        return np.where(np.isfinite(out), out, np.inf)
+    return violation
+
+
+def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, min_step=0.003,
+                   log: list | None = None, reach: bool = False, violation=None):
+    """Epsilon-constraint compass search from x0: minimise f1 (most payload) subject to a feasible ascent and a
+    constraint: f2 <= f2_cap (default), or ``violation(table) <= 0`` (e.g. :func:`tolerance_violation`).
+
+    ``reach=True`` starts from a point that does not meet the constraint yet: a feasible point that violates it
+    scores ``REACH_OFFSET + violation`` (worse than any point that meets it, f1 <= 1), so the search first
+    drives the violation to zero and then minimises f1 under it (a lexicographic penalty; infeasible points
     score inf either way). Steps are fractions of the box (upper - lower); every polled point is
     appended to ``log`` (a list of one-row tables). Returns (best x, best score): the score is f1 once
-    the cap is met, ``REACH_OFFSET + f2`` while it is not, inf if nothing feasible was found.
+    the constraint is met, ``REACH_OFFSET + violation`` while it is not, inf if nothing feasible was found.
     """
+    violation = violation if violation is not None else f2_violation(f2_cap)
     span = np.where(upper > lower, upper - lower, 1.0)
     x = np.clip(np.asarray(x0, dtype=float), lower, upper)
     start = evaluate_points(problem, x[None, :])
@@ -138,9 +158,9 @@ def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, m
 
     def score(table):
         feasible = feasible_mask(table)
-        f2 = table["f2"].to_numpy()
-        ok = feasible & (f2 <= f2_cap)
-        above = np.where(feasible, REACH_OFFSET + f2, np.inf) if reach else np.inf
+        v = violation(table)
+        ok = feasible & (v <= 0.0)
+        above = np.where(feasible, REACH_OFFSET + v, np.inf) if reach else np.inf
         return np.where(ok, table["f1"].to_numpy(), above)
 
     best = float(score(start)[0])
@@ -206,13 +226,31 @@ def local_starts(front: pd.DataFrame, k: int, accuracy: float | None) -> tuple[p
     return starts, caps, reach
 
 
+def tolerance_starts(front: pd.DataFrame, k: int, violation) -> tuple[pd.DataFrame, np.ndarray]:
+    """The feasible members the local refinement starts from in tolerance mode: the k with the most payload among
+    those within the tolerances, then the least violating others (which must first reach them); and the mask of
+    those that must reach."""
+    v = violation(front)
+    ok = front[v <= 0.0].sort_values("payload_kg", ascending=False).head(k)
+    rest = front.assign(_v=v)[v > 0.0].sort_values("_v").head(k - len(ok)).drop(columns="_v")
+    starts = pd.concat([ok, rest])
+    return starts, np.concatenate([np.zeros(len(ok), dtype=bool), np.ones(len(rest), dtype=bool)])
+
+
 def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations: int = 8, box: str = "thesis",
-               seed: int = 2022, quiet: bool = False, accuracy: float | None = None) -> dict:
+               seed: int = 2022, quiet: bool = False, accuracy: float | None = None,
+               tolerances: tuple[float, float] | None = None) -> dict:
     """Sobol sample and local refinement of one run; returns counts and the best payloads before/after.
 
-    ``accuracy``: see :func:`local_starts` (None: the thesis-agnostic spread along the front)."""
+    ``seed``: the refinement's own seed; the Sobol scrambling draws from it together with the run's optimiser
+    seed and launch time (runtime.records.derived_seed), so that no two runs share a sample.
+    ``accuracy``: see :func:`local_starts` (None: the thesis-agnostic spread along the front).
+    ``tolerances``: (node, inclination) [deg]: the local refinement maximises payload within them instead (the
+    report's selection), from the feasible individuals of the last generation and the Sobol sample."""
     run_dir = Path(run_dir)
     problem = load_problem(run_dir)
+    meta = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
+    sobol_seed = derived_seed("refine-sobol", int(seed), meta.get("seed"), meta.get("launch_time_s"))
     gens = sorted((run_dir / "generations").glob("gen_*.csv"))
     if not gens:
         raise RefineError(f"{run_dir}: no generation files")
@@ -225,20 +263,34 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
     else:
         raise RefineError(f"unknown box {box!r}; accepted: thesis, derived")
     before = last[feasible_mask(last)]
-    out = {"run": str(run_dir), "box": box, "best_payload_before_kg":
+    out = {"run": str(run_dir), "box": box, "sobol_seed": sobol_seed, "best_payload_before_kg":
            float(before["payload_kg"].max()) if not before.empty else float("nan")}
     if sobol > 0:
         if not quiet:
             print(f"{run_dir}: Sobol sample of {sobol} points in the {box} box", flush=True)
-        table = evaluate_points(problem, sobol_points(lower, upper, sobol, seed))
+        table = evaluate_points(problem, sobol_points(lower, upper, sobol, sobol_seed))
         atomic_write(run_dir / "refine_sobol.csv", table.to_csv(index=False))
         out["sobol_feasible"] = int(feasible_mask(table).sum())
     if local > 0:
         front = merge_front(run_dir, problem.names)
+        violation = None
+        if tolerances is not None:
+            # the selection's constraint: every feasible point is a candidate, not only the front's
+            violation = tolerance_violation(tolerances[0], tolerances[1], problem.lateral)
+            pool = pd.concat([last] + ([pd.read_csv(run_dir / "refine_sobol.csv")]
+                                       if (run_dir / "refine_sobol.csv").exists() else []), ignore_index=True)
+            front = pool[feasible_mask(pool)].drop_duplicates(subset=list(problem.names))
+            if not front.empty and "node_error_deg" not in front.columns:
+                raise RefineError(f"{run_dir}: its generation files predate the node and inclination error columns; "
+                                  "run the optimisation again to refine by tolerances")
         if front.empty:
             out["local_starts"] = 0
         else:
-            starts, caps, reach = local_starts(front, local, accuracy)
+            if violation is not None:
+                starts, reach = tolerance_starts(front, local, violation)
+                caps = np.ones(len(starts))
+            else:
+                starts, caps, reach = local_starts(front, local, accuracy)
             log = []
             # the local box: the refined box, widened to hold the starting points
             x_starts = starts[list(problem.names)].to_numpy(dtype=float)
@@ -249,7 +301,7 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
                           f"f2 {row['f2']:.4f}" + (f" (first down to f2 <= {caps[i]:g})" if reach[i] else ""),
                           flush=True)
                 compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(caps[i]), lo, hi,
-                               max_polls=local_iterations, log=log, reach=bool(reach[i]))
+                               max_polls=local_iterations, log=log, reach=bool(reach[i]), violation=violation)
             table = pd.concat(log, ignore_index=True)
             atomic_write(run_dir / "refine_local.csv", table.to_csv(index=False))
             out["local_starts"] = len(starts)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .pareto import feasible, knee, pareto_front
+from .pareto import feasible, feasible_mask, knee, pareto_front
 
 #: thesis Table 8.15, available payload [kg] of the selected individual per launch time [s]
 THESIS_PAYLOAD_KG = {0: 5106.0, 1800: 4392.0, -1800: 4089.0, 3600: 3426.0, -3600: 3554.0, 7200: 772.0, -7200: 1514.0}
@@ -26,6 +26,12 @@ THESIS_BUDGET_COLUMNS = ("ideal", "circularisation", "drag", "gravity", "thrust"
 #: thesis 8.3.4: individuals with a target-orbit objective above 0.02 "do not properly manipulate the RAAN";
 #: the selection (the payload of Table 8.15) is made among the feasible individuals at or below it
 ACCURATE_F2 = 0.02
+#: default tolerances of the selection: the most payload among the feasible ascents whose orbit plane is within
+#: these of the target plane (node, inclination); the thesis's knee at f2 <= 0.02 is kept beside it
+NODE_TOLERANCE_DEG = 0.25
+INCLINATION_TOLERANCE_DEG = 0.1
+#: the outcome columns a selection needs; CSVs of older versions lack them and are flown again for them
+ACCURACY_COLUMNS = ("node_error_deg", "inclination_error_deg", "exact_orbit_payload_kg", "perigee_altitude_m")
 
 
 class ReportError(Exception):
@@ -95,104 +101,161 @@ def run_individuals(run_dir: Path) -> pd.DataFrame:
 
 
 
-def _scenario_for(meta: dict):
-    """The scenario a run flew (as optimize built it), from its run.json."""
-    import dataclasses
-
-    from ..outcome.objectives import TargetOrbit
-    from ..simulation.scenario import AscentScenario
-
-    config = meta.get("config", {})
-    kwargs = {"launch_time_s": float(meta.get("launch_time_s", 0.0))}
-    masses = meta.get("masses") or {}
-    if "take_off_mass_kg" in masses:
-        kwargs["take_off_mass_kg"] = float(masses["take_off_mass_kg"])
-        kwargs["empty_mass_kg"] = float(masses["empty_mass_kg"])
-    scenario = AscentScenario(**kwargs)
-    raan = (meta.get("target_orbit") or {}).get("raan_rad")
-    if raan is not None:
-        scenario = dataclasses.replace(scenario, target=TargetOrbit()._replace(raan=float(raan)))
-    return scenario, bool(config.get("lateral", False))
-
-
-def fly_selected(row: pd.Series, meta: dict, decision_names, vehicle):
-    """The selected individual flown again on the fast path: (AscentResult with trajectory, budget dict or None)."""
-    from ..gnc.decision import Decision
+def fly_selected(row: pd.Series, record, vehicle):
+    """The selected individual flown again on the fast path with its run's own settings (campaign.runs)."""
     from ..simulation.evaluate import evaluate
+    from .runs import decision_of
 
-    scenario, lateral = _scenario_for(meta)
-    x = row[list(decision_names)].to_numpy(dtype=float)
-    decision = Decision.from_vector(x, lateral=lateral)
-    result = evaluate(decision, scenario, vehicle, trajectory=True, log_every=10)
-    return result, getattr(result, "delta_v_budget", None)
+    return evaluate(decision_of(record, row), record.scenario, vehicle, trajectory=True, log_every=10)
+
+
+def _with_accuracy(individuals: pd.DataFrame, records: dict, vehicles) -> pd.DataFrame:
+    """``individuals`` with the accuracy columns: feasible rows of CSVs written before those columns existed are
+    flown again (fast path, each with its own run's settings); the others keep what their CSV says."""
+    from ..simulation.evaluate import evaluate_batch
+    from .runs import decision_of
+
+    if individuals.empty or all(c in individuals.columns for c in ACCURACY_COLUMNS):
+        return individuals
+    out = individuals.copy()
+    for column in ACCURACY_COLUMNS:
+        if column not in out.columns:
+            out[column] = np.nan
+    out["accuracy_source"] = ""
+    for seed, rows in out[feasible_mask(out)].groupby("seed"):
+        record = records[seed]
+        results = evaluate_batch([decision_of(record, r) for _, r in rows.iterrows()], record.scenario,
+                                 vehicles(record))
+        for index, result in zip(rows.index, results):
+            for key, value in result.outcome_row().items():
+                if key in ACCURACY_COLUMNS:
+                    out.at[index, key] = value
+            out.at[index, "accuracy_source"] = "flown again (its CSV predates the accuracy columns)"
+    return out
 
 
 def build_report(campaign: Path, out: Path | None = None, simulate: bool = True, table_dir=None,
-                 quiet: bool = False) -> dict:
-    """Write the report of ``campaign`` into ``out`` (default campaign/report); returns the tables."""
+                 quiet: bool = False, node_tolerance_deg: float = NODE_TOLERANCE_DEG,
+                 inclination_tolerance_deg: float = INCLINATION_TOLERANCE_DEG) -> dict:
+    """Write the report of ``campaign`` into ``out`` (default campaign/report); returns the tables.
+
+    Per launch time the selection is the feasible ascent (all seeds merged) with the most payload whose node and
+    inclination errors are within the tolerances [deg]; it is flown again with its run's own settings
+    (campaign.runs) for its trajectory, maxima and delta-V budget, and its decision vector is written beside the
+    report with the ``simulate`` command that flies it."""
     from ..model.node_change import satellite_node_change
+    from .runs import RunRecordError, read_run, run_tables, scenario_summary, simulate_command, write_decision
+
+    for name, value in (("--node-tolerance-deg", node_tolerance_deg),
+                        ("--inclination-tolerance-deg", inclination_tolerance_deg)):
+        if not (math.isfinite(value) and 0.0 < value <= 180.0):
+            raise ReportError(f"{name} must be in (0, 180] deg, got {value:g}")
 
     campaign = Path(campaign)
     out = Path(out) if out is not None else campaign / "report"
     runs = discover_runs(campaign)
     out.mkdir(parents=True, exist_ok=True)
-    vehicle = None
-    if simulate:
+    loaded = {}
+
+    def vehicles(record):
         from ..model.vehicle.data import load_vehicle
-        from ..model.vehicle.tables import DEFAULT_TABLE_DIR
-        vehicle = load_vehicle(table_dir or DEFAULT_TABLE_DIR)
+        try:
+            folder = run_tables(record, table_dir)
+        except RunRecordError as exc:
+            raise ReportError(str(exc)) from None
+        if folder not in loaded:
+            loaded[folder] = load_vehicle(folder)
+        return loaded[folder]
 
     payload_rows, budget_rows, selected_rows, fronts, trajectories = [], [], [], {}, {}
     for t0, group in runs.groupby("launch_time_s", sort=True):
-        metas = [m for m in group["meta"] if m]
-        names = metas[0].get("decision_names") if metas else None
-        individuals = pd.concat([run_individuals(d) for d in group["dir"]], ignore_index=True)
-        if names is None and not individuals.empty:
-            names = [c for c in individuals.columns if c not in (
-                "f1", "f2", "termination_reason", "payload_kg", "final_altitude_m", "failed", "source", "case_hash")]
+        records, parts = {}, []
+        for _, run in group.iterrows():
+            if not run["meta"]:
+                continue
+            try:
+                records[run["seed"]] = read_run(run["dir"])
+            except RunRecordError as exc:
+                raise ReportError(str(exc)) from None
+            part = run_individuals(run["dir"])
+            if not part.empty:
+                parts.append(part.assign(seed=run["seed"], run_dir=str(run["dir"])))
+        individuals = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+        first = next(iter(records.values()), None)
+        names = list(first.decision_names) if first is not None else []
+        lateral = bool(first.lateral) if first is not None else True
         if not individuals.empty and names:
             # a run's front repeats members of its last generation: count each decision once
-            individuals = individuals.drop_duplicates(subset=list(names))
-        front = pareto_front(individuals, names or []) if not individuals.empty else individuals
+            individuals = individuals.drop_duplicates(subset=names + ["seed"]).reset_index(drop=True)
+        if simulate:
+            individuals = _with_accuracy(individuals, records, vehicles)
+        front = pareto_front(individuals, names) if not individuals.empty else individuals
         fronts[t0] = (individuals, front)
+        ok = feasible(individuals) if not individuals.empty else individuals
         thesis = THESIS_PAYLOAD_KG.get(int(t0))
         row = {"launch_time_s": t0, "runs": len(group), "finished_runs": int((group["state"] == "finished").sum()),
-               "generations": int(group["generations"].max()), "evaluated": len(individuals),
-               "feasible": int(len(feasible(individuals))) if not individuals.empty else 0,
-               "front_size": len(front), "thesis_payload_kg": thesis}
-        accurate = front[front["f2"] <= ACCURATE_F2] if not front.empty else front
-        row.update(accurate=int(len(accurate)), selected_payload_kg=float("nan"), selected_f2=float("nan"),
-                   best_payload_kg=float("nan"), best_payload_f2=float("nan"),
-                   best_accurate_payload_kg=float("nan"), best_accurate_f2=float("nan"))
-        if not front.empty:
-            best = front.sort_values("payload_kg").iloc[-1]
+               "generations": int(group["generations"].max()), "evaluated": len(individuals), "feasible": len(ok),
+               "front_size": len(front), "thesis_payload_kg": thesis, "node_tolerance_deg": node_tolerance_deg,
+               "inclination_tolerance_deg": inclination_tolerance_deg, "within_tolerance": 0,
+               "selected_payload_kg": float("nan"), "selected_exact_orbit_payload_kg": float("nan"),
+               "best_payload_kg": float("nan"), "best_payload_f2": float("nan"),
+               "thesis_knee_payload_kg": float("nan"), "thesis_knee_f2": float("nan"), "accurate": 0}
+        if not ok.empty:
+            best = ok.sort_values("payload_kg").iloc[-1]
             row.update(best_payload_kg=float(best["payload_kg"]), best_payload_f2=float(best["f2"]))
-        if accurate.empty:
+        # the thesis's selection (8.3.3-8.3.4), for the like-for-like comparison: the knee of the accurate front
+        accurate = front[front["f2"] <= ACCURATE_F2] if not front.empty else front
+        row["accurate"] = len(accurate)
+        if not accurate.empty:
+            knee_row = knee(accurate)
+            row.update(thesis_knee_payload_kg=float(knee_row["payload_kg"]), thesis_knee_f2=float(knee_row["f2"]))
+            for key in ("node_error_deg", "inclination_error_deg", "perigee_altitude_m"):
+                if key in knee_row:
+                    row[f"thesis_knee_{key}"] = float(knee_row[key])
+        if ok.empty or "node_error_deg" not in ok.columns:
             payload_rows.append(row)
             continue
-        top = accurate.sort_values("payload_kg").iloc[-1]  # the accurate end of the front: most payload, f2 <= 0.02
-        row.update(best_accurate_payload_kg=float(top["payload_kg"]), best_accurate_f2=float(top["f2"]))
-        choice = knee(accurate)
-        row.update(selected_payload_kg=float(choice["payload_kg"]), selected_f1=float(choice["f1"]),
-                   selected_f2=float(choice["f2"]))
-        selected_rows.append({"launch_time_s": t0, **{k: choice[k] for k in choice.index}})
+        within = ok["inclination_error_deg"].abs() <= inclination_tolerance_deg
+        if lateral:
+            within &= ok["node_error_deg"].abs() <= node_tolerance_deg
+        candidates = ok[within.fillna(False).to_numpy(dtype=bool)]
+        row["within_tolerance"] = len(candidates)
+        if candidates.empty:
+            payload_rows.append(row)
+            continue
+        choice = candidates.sort_values("payload_kg", kind="stable").iloc[-1]
+        record = records[choice["seed"]]
+        row.update(selected_payload_kg=float(choice["payload_kg"]),
+                   selected_exact_orbit_payload_kg=float(choice["exact_orbit_payload_kg"]),
+                   selected_f1=float(choice["f1"]), selected_f2=float(choice["f2"]), selected_seed=choice["seed"],
+                   node_error_deg=float(choice["node_error_deg"]),
+                   inclination_error_deg=float(choice["inclination_error_deg"]),
+                   perigee_km=float(choice["perigee_altitude_m"]) / 1e3)
+        for key in ("payload_thesis_insertion_kg", "payload_true_insertion_kg"):
+            if key in choice:
+                row[f"selected_{key}"] = float(choice[key])
+        decision_file = out / f"selected_t0_{t0:g}s.json"
+        from .runs import decision_of
+        write_decision(decision_file, decision_of(record, choice))
+        command = simulate_command(record.run_dir, decision_file, out=f"runs/reflown_t0_{t0:g}s")
+        selected = {"launch_time_s": t0, **{k: choice[k] for k in choice.index}, "simulate_command": command,
+                    "settings": scenario_summary(record.scenario), "settings_source": record.source}
         if simulate:
-            meta = metas[0] if metas else {}
-            result, budget = fly_selected(choice, meta, names, vehicle)
+            result = fly_selected(choice, record, vehicles(record))
             trajectories[t0] = result.trajectory
-            row["reflown_payload_kg"] = float(result.payload_kg)
-            row["reflown_reason"] = result.termination_reason
-            kep = result.kepler_after_circularisation
-            row["inclination_deg"] = math.degrees(kep["inclination"])
-            target_raan = (meta.get("target_orbit") or {}).get("raan_rad")
-            if target_raan is not None:
-                row["raan_error_deg"] = math.degrees((kep["raan"] - target_raan + math.pi) % (2 * math.pi) - math.pi)
+            row.update(reflown_payload_kg=float(result.payload_kg), reflown_reason=result.termination_reason,
+                       reflown_node_error_deg=float(result.node_error_deg),
+                       max_dynamic_pressure_kpa=result.max_dynamic_pressure_pa / 1e3,
+                       max_heat_flux_kwm2=result.max_heat_flux_wm2 / 1e3,
+                       max_axial_acceleration_g0=result.max_axial_acceleration_g0)
+            budget = result.delta_v_budget
             if budget:
                 b = {"launch_time_s": t0, **budget}
                 tb = THESIS_BUDGET_MS.get(int(t0))
                 if tb:
                     b.update({f"thesis_{c}_ms": v for c, v in zip(THESIS_BUDGET_COLUMNS, tb)})
                 budget_rows.append(b)
+        selected_rows.append(selected)
         payload_rows.append(row)
 
     payload = pd.DataFrame(payload_rows)
@@ -211,7 +274,7 @@ def build_report(campaign: Path, out: Path | None = None, simulate: bool = True,
     selected.to_csv(out / "selected.csv", index=False)
     raan.to_csv(out / "raan_comparison.csv", index=False)
     _plots(out, payload, budget, raan, fronts, trajectories)
-    (out / "report.md").write_text(_markdown(campaign, runs, payload, budget, raan))
+    (out / "report.md").write_text(_markdown(campaign, runs, payload, budget, raan, selected))
     if not quiet:
         print(f"report of {len(runs)} run(s) at {payload['launch_time_s'].nunique()} launch time(s) -> {out / 'report.md'}")
     return {"runs": runs, "payload": payload, "budget": budget, "raan": raan, "selected": selected}
@@ -223,35 +286,51 @@ def _fmt(v, digits=0):
     return f"{v:,.{digits}f}"
 
 
-def _markdown(campaign, runs, payload, budget, raan) -> str:
+def _markdown(campaign, runs, payload, budget, raan, selected) -> str:
+    tol_node = payload["node_tolerance_deg"].iloc[0] if not payload.empty else NODE_TOLERANCE_DEG
+    tol_incl = payload["inclination_tolerance_deg"].iloc[0] if not payload.empty else INCLINATION_TOLERANCE_DEG
     lines = [f"# Launch-window report: `{campaign}`", "",
              "Made by `python -m nasp_drake.report` from the run directories listed below; thesis numbers from "
-             "de Vries (2022) Tables 8.15 (payload) and 8.16 (delta-V budget). Payload = propellant left at the "
-             "target orbit after circularisation (eq 8.2), of the selected individual (thesis 8.3.3: the knee of "
-             "the merged front of all seeds; only ascents that reach 120 km and are not failed count).", "",
+             "de Vries (2022) Tables 8.15 (payload) and 8.16 (delta-V budget). Payload = propellant left after the "
+             "insertion burn at 120 km (eq 8.2) with the run's insertion rule (true: onto the circular orbit; thesis: "
+             "along the velocity, eq 5.23); only ascents that reach 120 km and are not failed count.", "",
              "## Runs", "", "| launch time [s] | seed | state | generations |", "|---|---|---|---|"]
     for _, r in runs.sort_values(["launch_time_s", "seed"]).iterrows():
         lines.append(f"| {r['launch_time_s']:g} | {r['seed']} | {r['state']} | {r['generations']} |")
     lines += ["", "## Payload per launch time (thesis Table 8.15)", "",
-              f"Selected: the knee of the feasible individuals that reach the target orbit accurately, f2 <= "
-              f"{ACCURATE_F2} (the thesis's threshold of section 8.3.4; above it the node is not where it should be). "
-              "Beside it: the most efficient accurate individual (the accurate end of the front, what a mission "
-              "that only needs f2 <= 0.02 would fly), and the most efficient feasible individual of any accuracy "
-              "with its f2: a large f2 there means an ascent that did not move the node.", "",
-              "| launch time [s] | feasible / evaluated | accurate (f2 <= 0.02) | selected payload [kg] | f2 | "
-              "RAAN error [deg] | inclination [deg] | most efficient accurate [kg] (f2) | "
-              "most efficient feasible [kg] (f2) | thesis [kg] | ours - thesis [kg] |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              f"Selected: of the feasible ascents of all seeds whose orbit is within {tol_node:g} deg of the target "
+              f"node and {tol_incl:g} deg of the target inclination, the one with the most payload. Exact orbit: its "
+              "payload less the propellant a 450 s burn spends to turn its plane onto the target plane (thesis eqs "
+              "8.9-8.10, node and inclination together). Thesis knee: the thesis's own selection (8.3.3-8.3.4), the "
+              f"knee of the front members with f2 <= {ACCURATE_F2}, which admits node errors of several degrees, for "
+              "the like-for-like comparison; its perigee shows whether its orbit is one.", "",
+              "| launch time [s] | feasible / evaluated | within tolerance | selected payload [kg] | exact orbit [kg] | "
+              "node error [deg] | inclination error [deg] | perigee [km] | max q [kPa] | max heat flux [kW/m^2] | "
+              "max axial [g0] | thesis knee [kg] (f2; node error [deg]; perigee [km]) | thesis [kg] | "
+              "exact orbit - thesis [kg] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in payload.iterrows():
         thesis = r.get("thesis_payload_kg")
-        diff = r["selected_payload_kg"] - thesis if thesis is not None and not pd.isna(thesis) else float("nan")
-        lines.append(f"| {r['launch_time_s']:g} | {int(r['feasible'])} / {int(r['evaluated'])} | {int(r['accurate'])} | "
-                     f"{_fmt(r['selected_payload_kg'])} | {_fmt(r.get('selected_f2', float('nan')), 4)} | "
-                     f"{_fmt(r.get('raan_error_deg', float('nan')), 2)} | {_fmt(r.get('inclination_deg', float('nan')), 2)} | "
-                     f"{_fmt(r.get('best_accurate_payload_kg', float('nan')))} "
-                     f"({_fmt(r.get('best_accurate_f2', float('nan')), 4)}) | "
-                     f"{_fmt(r['best_payload_kg'])} ({_fmt(r.get('best_payload_f2', float('nan')), 4)}) | "
-                     f"{_fmt(thesis)} | {_fmt(diff)} |")
+        exact = r.get("selected_exact_orbit_payload_kg", float("nan"))
+        diff = exact - thesis if thesis is not None and not pd.isna(thesis) else float("nan")
+        knee_perigee = r.get("thesis_knee_perigee_altitude_m", float("nan")) / 1e3
+        lines.append(
+            f"| {r['launch_time_s']:g} | {int(r['feasible'])} / {int(r['evaluated'])} | {int(r['within_tolerance'])} | "
+            f"{_fmt(r['selected_payload_kg'])} | {_fmt(exact)} | {_fmt(r.get('node_error_deg', float('nan')), 3)} | "
+            f"{_fmt(r.get('inclination_error_deg', float('nan')), 3)} | {_fmt(r.get('perigee_km', float('nan')), 1)} | "
+            f"{_fmt(r.get('max_dynamic_pressure_kpa', float('nan')), 1)} | "
+            f"{_fmt(r.get('max_heat_flux_kwm2', float('nan')))} | "
+            f"{_fmt(r.get('max_axial_acceleration_g0', float('nan')), 3)} | "
+            f"{_fmt(r['thesis_knee_payload_kg'])} ({_fmt(r['thesis_knee_f2'], 4)}; "
+            f"{_fmt(r.get('thesis_knee_node_error_deg', float('nan')), 2)}; {_fmt(knee_perigee, 1)}) | "
+            f"{_fmt(thesis)} | {_fmt(diff)} |")
+    if not selected.empty:
+        lines += ["", "## Re-flying a selection", "",
+                  "Each selection's decision vector is written beside this report (`selected_t0_<t0>s.json`); the "
+                  "command flies it again with every setting of its run (run.json), on the fast path:", ""]
+        for _, s in selected.iterrows():
+            lines += [f"- t0 = {s['launch_time_s']:g} s (seed {s['seed']}; {s['settings']}):", "",
+                      f"  `{s['simulate_command']}`", ""]
     if not budget.empty:
         lines += ["", "## Delta-V budget of the selected individuals (thesis Table 8.16)", "",
                   "Ours in the ground frame (the thesis's: drag along the air velocity, initial = ground speed); "
@@ -297,10 +376,12 @@ def _plots(out, payload, budget, raan, fronts, trajectories):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot([t / 3600 for t in th], [THESIS_PAYLOAD_KG[t] for t in th], "s--", c="0.4", label="thesis Table 8.15")
     p = payload.sort_values("launch_time_s")
-    ax.plot(p["launch_time_s"] / 3600, p["selected_payload_kg"], "o-", c="C0", label=f"nasp_drake, selected (f2 <= {ACCURATE_F2})")
-    if "best_accurate_payload_kg" in p:
-        ax.plot(p["launch_time_s"] / 3600, p["best_accurate_payload_kg"], "v-.", c="C2",
-                label=f"nasp_drake, most efficient accurate (f2 <= {ACCURATE_F2})")
+    ax.plot(p["launch_time_s"] / 3600, p["selected_payload_kg"], "o-", c="C0",
+            label="nasp_drake, selected (within the node and inclination tolerances)")
+    ax.plot(p["launch_time_s"] / 3600, p["selected_exact_orbit_payload_kg"], "v-.", c="C2",
+            label="nasp_drake, selected, to the exact target orbit")
+    ax.plot(p["launch_time_s"] / 3600, p["thesis_knee_payload_kg"], "x:", c="C3",
+            label=f"nasp_drake, thesis knee (f2 <= {ACCURATE_F2})")
     if "best_payload_kg" in p:
         ax.plot(p["launch_time_s"] / 3600, p["best_payload_kg"], "^:", c="C1", label="nasp_drake, most efficient feasible, any f2 (node not moved)")
     ax.set(xlabel="launch time t0 [h]", ylabel="available payload [kg]", title="Payload per launch time")

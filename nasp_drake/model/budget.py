@@ -137,14 +137,16 @@ def ground_speed(state, omega_earth) -> float:
 
 
 def budget_summary(integrals, initial_state, final_state, omega_earth, circularisation_delta_v=0.0,
-                   velocity_after_circularisation=None) -> dict:
+                   velocity_after_circularisation=None, insertion_speed_gain=None) -> dict:
     """The budget table of one ascent (thesis Table 8.16 and the closing budgets), all in m/s.
 
     ``integrals``: the B_* integrals at the end of the flight; ``circularisation_delta_v``: the
     applied burn (eqs 5.22-5.23, signed: negative brakes); ``velocity_after_circularisation``:
-    the inertial velocity after it (default: the final velocity). The burn is along the inertial
-    velocity, so it adds exactly its size to the inertial speed; the ground speed after it is
-    computed from the velocity.
+    the inertial velocity after it (default: the final velocity). The thesis's burn is along the inertial
+    velocity, so it adds exactly its size to the inertial speed (the default of ``insertion_speed_gain``);
+    the true insertion (outcome.insertion) also turns the velocity horizontal, so its speed gain is
+    |v_after| - |v_final|, less than its size: the difference is its steering loss
+    (``dv_insertion_steering_loss_ms``). The ground speed after the burn is computed from the velocity.
     """
     b = np.asarray(integrals, dtype=float)
     x0 = np.asarray(initial_state, dtype=float)
@@ -164,8 +166,10 @@ def budget_summary(integrals, initial_state, final_state, omega_earth, circulari
     # the burn changes the inertial speed by its size; its effect on the ground speed is what it does to |v - w x r|
     burn_ground = v_g_after - v_gf
     total_ground = (v_g0 + b[B_IDEAL] - b[B_THRUST_LOSS] - b[B_DRAG] - b[B_GRAVITY] + b[B_ROTATION] + burn_ground)
+    gain = circularisation_delta_v if insertion_speed_gain is None else float(insertion_speed_gain)
+    out["dv_insertion_steering_loss_ms"] = float(abs(circularisation_delta_v) - abs(gain))
     total_inertial = (v_i0 + b[B_IDEAL] - b[B_THRUST_LOSS_INERTIAL] - b[B_DRAG_INERTIAL] - b[B_GRAVITY_INERTIAL]
-                      + circularisation_delta_v)
+                      + gain)
     # thesis eq 8.8 with its own terms: ideal + circ + initial - drag - gravity - thrust (printed)
     total_thesis = (b[B_IDEAL] + circularisation_delta_v + v_g0 - b[B_DRAG] - b[B_GRAVITY_PRINTED]
                     - b[B_THRUST_LOSS_PRINTED])

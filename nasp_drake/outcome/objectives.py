@@ -55,14 +55,20 @@ from numba import njit
 from ..model.environment.earth import G0, MU_EARTH, R_EARTH_MEAN
 from ..model.orbit import KEP_SIZE, KeplerElements, cartesian_to_kepler_kernel
 from . import termination as T
+from .insertion import (INSERTION_SPECIFIC_IMPULSE, apsis_altitudes, circularisation_kernel, exact_orbit_payload,
+                        inclination_error, node_error, plane_change_angle, true_insertion_kernel)
 from ..model import mission
 
 #: Take-off mass m_MTOW [kg] (section 4.2; Table 8.4 gives 133,800 kg).
 TAKE_OFF_MASS = mission.TAKE_OFF_MASS_KG
 #: Empty mass m_OEW [kg] (section 4.2; Tables 5.3, 5.11 give 58,968 kg).
 EMPTY_MASS = mission.EMPTY_MASS_KG
-#: Specific impulse of the circularisation rocket [s] (section 5.3.2, after Mooij 1998).
-CIRCULARISATION_SPECIFIC_IMPULSE = 465.0
+#: Specific impulse of the insertion rocket [s] (section 5.3.2, after Mooij 1998).
+CIRCULARISATION_SPECIFIC_IMPULSE = INSERTION_SPECIFIC_IMPULSE
+#: the insertion rules (AscentScenario.insertion, ``--insertion``): "true" (default) puts the vehicle on the circular
+#: orbit at its radius, horizontal and in its plane (outcome.insertion.true_insertion_kernel); "thesis" burns along
+#: the velocity to the circular speed (eq 5.23 as printed; an ascent still climbing keeps e = |sin gamma|)
+INSERTIONS = ("true", "thesis")
 #: Objective value of a failed run (eq 5.14).
 PENALTY_OBJECTIVE = 1.0
 #: Table 8.6 inequality constraints: dynamic pressure [Pa], heat flux [W/m^2], axial load [g0].
@@ -102,53 +108,10 @@ INITIAL_SPEED = 170.0  # [m/s]
 # ---------------------------------------------------------------- kernels: circularisation (eqs 5.22-5.23)
 
 
-@njit(cache=True)
-def mass_after_burn(mass, delta_v, specific_impulse, g0=G0):
-    """Mass [kg] after an impulsive burn of |delta_v| [m/s] (eq 5.22): m exp(-|dV| / (Isp g0))."""
-    return mass * math.exp(-abs(delta_v) / (specific_impulse * g0))
 
 
-@njit(cache=True)
-def maximum_delta_v(mass, empty_mass, specific_impulse, g0=G0):
-    """Largest Delta V [m/s] the propellant above ``empty_mass`` allows (eq 5.23); 0 if none is left."""
-    if mass <= empty_mass:
-        return 0.0
-    return specific_impulse * g0 * math.log(mass / empty_mass)
 
 
-@njit(cache=True)
-def circularisation_kernel(r_I, v_I, mass, empty_mass, specific_impulse, mu, g0, v_out, kepler_out):
-    """Impulsive circularisation along the inertial velocity (eqs 5.22-5.23; module docstring).
-
-    Fills v_out[0:3] with the inertial velocity after the burn [m/s] and kepler_out[0:KEP_SIZE]
-    with its Kepler elements (``orbit.KEP_*`` layout). Returns
-    (delta_v_required, delta_v_applied, mass_final, propellant_limited): the signed speed change
-    to V_circ(|r|) [m/s], the signed change actually made [m/s] (the eq 5.23 maximum if the
-    propellant runs out), the mass after the burn [kg] (at least ``empty_mass``, or the mass
-    itself if already below it) and whether the propellant limited the burn.
-    A zero velocity has no direction: no burn.
-    """
-    radius = math.sqrt(r_I[0] * r_I[0] + r_I[1] * r_I[1] + r_I[2] * r_I[2])
-    speed = math.sqrt(v_I[0] * v_I[0] + v_I[1] * v_I[1] + v_I[2] * v_I[2])
-    required = math.sqrt(mu / radius) - speed
-    applied = required
-    limited = False
-    mass_final = mass_after_burn(mass, required, specific_impulse, g0)
-    if required != 0.0 and mass_final < empty_mass:
-        limited = True
-        available = maximum_delta_v(mass, empty_mass, specific_impulse, g0)
-        applied = math.copysign(available, required)
-        mass_final = empty_mass if available > 0.0 else mass
-    if speed > 0.0:
-        scale = (speed + applied) / speed
-    else:
-        applied = 0.0
-        mass_final = mass
-        scale = 1.0
-    for k in range(3):
-        v_out[k] = v_I[k] * scale
-    cartesian_to_kepler_kernel(r_I, v_out, mu, kepler_out)
-    return required, applied, mass_final, limited
 
 
 # ---------------------------------------------------------------- kernels: objectives
@@ -301,6 +264,18 @@ class Circularisation(NamedTuple):
     propellant_limited: bool  # the burn was cut short by the empty mass
     velocity_I: np.ndarray  # [m/s] inertial velocity after the burn
     elements: KeplerElements  # after the burn
+    insertion: str = "thesis"  # the rule of the burn (INSERTIONS)
+
+
+class Accuracy(NamedTuple):
+    """How far the orbit (after the insertion, if any) is from the target orbit; SI units and radians."""
+
+    node_error: float  # [rad] RAAN - target RAAN, wrapped to (-pi, pi]
+    inclination_error: float  # [rad] inclination - target inclination
+    plane_error: float  # [rad] angle between the orbit's plane and the target plane
+    perigee_altitude: float  # [m] above the mean sphere
+    apogee_altitude: float  # [m] above the mean sphere (inf when not bound)
+    eccentricity: float  # [-]
 
 
 class TargetOrbit(NamedTuple):
@@ -327,6 +302,17 @@ class AscentObjectives(NamedTuple):
     elements: KeplerElements  # after the circularisation, if any
     circularisation: Circularisation | None  # None unless the target altitude was reached
     failure_reason: str = ""  # FAILURE_REASONS name of the failure, "" if the run did not fail
+    insertion: str = "true"  # the insertion rule of f1, f2 and payload_mass (INSERTIONS)
+    accuracy: Accuracy | None = None  # of the orbit after the insertion (of the final state if none)
+    #: [kg] payload_mass less the propellant a 450 s burn spends to turn the orbit's plane onto the target plane
+    #: (eqs 8.9-8.10 generalised: node and inclination error together; inclination alone when not lateral); 0 if
+    #: failed; negative when the plane change costs more than the payload
+    exact_orbit_payload_mass: float = 0.0
+    payload_true_insertion: float = 0.0  # [kg] the payload with each insertion rule (0 if failed with it)
+    payload_thesis_insertion: float = 0.0
+    #: [m] apogee altitude of the orbit at termination (before any insertion) minus the target altitude: how
+    #: far an ascent that coasts short is from reaching it (continuous across that edge, unlike the penalty)
+    apogee_margin: float = 0.0
 
 
 def _vector3(value, name):
@@ -344,15 +330,23 @@ def circularise(
     specific_impulse=CIRCULARISATION_SPECIFIC_IMPULSE,
     mu=MU_EARTH,
     g0=G0,
+    insertion="thesis",
 ) -> Circularisation:
-    """Impulsive burn along the inertial velocity to the circular speed at the current radius (eqs 5.22-5.23)."""
+    """The impulsive insertion burn at the current radius: ``"thesis"``, along the inertial velocity to the circular
+    speed (eqs 5.22-5.23); ``"true"``, to the circular orbit (horizontal, in the plane: outcome.insertion)."""
+    if insertion not in INSERTIONS:
+        raise ValueError(f"insertion must be one of {', '.join(INSERTIONS)}, got {insertion!r}")
     r = _vector3(position_I, "position_I")
     v = _vector3(velocity_I, "velocity_I")
     v_out = np.empty(3)
     kepler = np.empty(KEP_SIZE)
-    required, applied, mass_final, limited = circularisation_kernel(
-        r, v, float(mass), float(empty_mass), float(specific_impulse), float(mu), float(g0), v_out, kepler
-    )
+    if insertion == "thesis":
+        required, applied, mass_final, limited = circularisation_kernel(
+            r, v, float(mass), float(empty_mass), float(specific_impulse), float(mu), float(g0), v_out, kepler)
+    else:
+        required, applied, mass_final = true_insertion_kernel(
+            r, v, float(mass), float(empty_mass), float(specific_impulse), float(mu), float(g0), v_out, kepler)
+        limited = bool(applied < required)
     return Circularisation(
         float(required),
         float(applied),
@@ -361,7 +355,19 @@ def circularise(
         bool(limited),
         v_out,
         KeplerElements(*(float(x) for x in kepler)),
+        insertion,
     )
+
+
+def orbit_accuracy(elements: KeplerElements, target: "TargetOrbit", mu=MU_EARTH) -> Accuracy:
+    """Node, inclination and plane errors and the apsides of ``elements`` against ``target``."""
+    perigee, apogee = apsis_altitudes(float(elements.semi_major_axis), float(elements.eccentricity), float(mu),
+                                      R_EARTH_MEAN)
+    return Accuracy(float(node_error(float(elements.raan), float(target.raan))),
+                    float(inclination_error(float(elements.inclination), float(target.inclination))),
+                    float(plane_change_angle(float(elements.inclination), float(elements.raan),
+                                             float(target.inclination), float(target.raan))),
+                    float(perigee), float(apogee), float(elements.eccentricity))
 
 
 def ascent_objectives(
@@ -379,14 +385,16 @@ def ascent_objectives(
     maxima=(0.0, 0.0, 0.0),
     limits=(DYNAMIC_PRESSURE_LIMIT, HEAT_FLUX_LIMIT, AXIAL_LOAD_LIMIT_G0),
     rule="strict",
+    insertion="true",
 ) -> AscentObjectives:
     """f1, f2 and payload of a run that ended in inertial state (position [m], velocity [m/s], mass [kg]).
 
     ``termination_code`` is a ``simulation.termination`` code: TARGET_ALTITUDE_REACHED
-    triggers the circularisation. ``maxima`` are the run's largest dynamic pressure [Pa], heat
-    flux [W/m^2] and axial load [g0], checked against ``limits`` (Table 8.6) by the failure
+    triggers the insertion burn of rule ``insertion`` (INSERTIONS). ``maxima`` are the run's largest dynamic
+    pressure [Pa], heat flux [W/m^2] and axial load [g0], checked against ``limits`` (Table 8.6) by the failure
     ``rule`` ("strict" or "thesis", :func:`failure_code`); a failure gets the eq 5.14 penalty.
-    ``lateral`` selects eq 5.30 (with inclination and RAAN) over eq 5.18.
+    ``lateral`` selects eq 5.30 (with inclination and RAAN) over eq 5.18. The payload with the other insertion
+    rule, the orbit's accuracy and the payload to the exact target orbit come with the result.
     """
     r = _vector3(position_I, "position_I")
     v = _vector3(velocity_I, "velocity_I")
@@ -394,46 +402,72 @@ def ascent_objectives(
         raise ValueError("eq 5.34 normalises by the target inclination: it must be positive")
     if rule not in FAILURE_RULES:
         raise ValueError(f"failure rule must be one of {', '.join(FAILURE_RULES)}, got {rule!r}")
-    burn = None
-    if termination_code == T.TARGET_ALTITUDE_REACHED:
-        burn = circularise(r, v, mass, empty_mass, specific_impulse, mu, g0)
-        v, mass_final, elements = burn.velocity_I, burn.mass_final, burn.elements
-    else:
-        kepler = np.empty(KEP_SIZE)
-        cartesian_to_kepler_kernel(r, v, float(mu), kepler)
-        mass_final, elements = float(mass), KeplerElements(*(float(x) for x in kepler))
+    if insertion not in INSERTIONS:
+        raise ValueError(f"insertion must be one of {', '.join(INSERTIONS)}, got {insertion!r}")
+    kepler = np.empty(KEP_SIZE)
+    cartesian_to_kepler_kernel(r, v, float(mu), kepler)
+    at_termination = KeplerElements(*(float(x) for x in kepler))
+    apogee_margin = float(apsis_altitudes(at_termination.semi_major_axis, at_termination.eccentricity, float(mu),
+                                          R_EARTH_MEAN)[1]) - float(target.altitude)
     altitude = float(np.linalg.norm(r)) - R_EARTH_MEAN
-    speed = float(np.linalg.norm(v))
-    f1 = float(fuel_objective(mass_final, float(take_off_mass), float(empty_mass)))
-    if lateral:
-        f2 = target_orbit_objective_lateral(
-            altitude, speed, elements.eccentricity, elements.inclination, elements.raan,
-            float(target.altitude), float(target.speed), float(target.inclination), float(target.raan),
-            float(target.initial_altitude), float(target.initial_speed),
-        )
-    else:
-        f2 = target_orbit_objective_longitudinal(
-            altitude, speed, elements.eccentricity, float(target.altitude), float(target.speed),
-            float(target.initial_altitude), float(target.initial_speed),
-        )
-    code = int(failure_code(int(termination_code), float(maxima[0]), float(maxima[1]), float(maxima[2]),
-                            float(limits[0]), float(limits[1]), float(limits[2]), float(mass_final), float(empty_mass),
-                            rule == "thesis"))
+
+    def outcome(burn):
+        """(f1, f2, payload, failure code, mass, speed, elements) after ``burn`` (None: no burn)."""
+        if burn is None:
+            vel, mass_final, elements = v, float(mass), at_termination
+        else:
+            vel, mass_final, elements = burn.velocity_I, burn.mass_final, burn.elements
+        speed = float(np.linalg.norm(vel))
+        f1 = float(fuel_objective(mass_final, float(take_off_mass), float(empty_mass)))
+        if lateral:
+            f2 = target_orbit_objective_lateral(
+                altitude, speed, elements.eccentricity, elements.inclination, elements.raan,
+                float(target.altitude), float(target.speed), float(target.inclination), float(target.raan),
+                float(target.initial_altitude), float(target.initial_speed),
+            )
+        else:
+            f2 = target_orbit_objective_longitudinal(
+                altitude, speed, elements.eccentricity, float(target.altitude), float(target.speed),
+                float(target.initial_altitude), float(target.initial_speed),
+            )
+        code = int(failure_code(int(termination_code), float(maxima[0]), float(maxima[1]), float(maxima[2]),
+                                float(limits[0]), float(limits[1]), float(limits[2]), float(mass_final),
+                                float(empty_mass), rule == "thesis"))
+        f1, f2 = penalised_objectives(f1, float(f2), code != FAIL_NONE)
+        # eq 8.2; a run that did not fail has mass left above the empty mass, so its payload is > 0
+        payload = 0.0 if code != FAIL_NONE else max(0.0, float(payload_mass(f1, float(take_off_mass),
+                                                                             float(empty_mass))))
+        return float(f1), float(f2), payload, code, float(mass_final), speed, elements
+
+    burns = {rule_name: None for rule_name in INSERTIONS}
+    if termination_code == T.TARGET_ALTITUDE_REACHED:
+        burns = {rule_name: circularise(r, v, mass, empty_mass, specific_impulse, mu, g0, rule_name)
+                 for rule_name in INSERTIONS}
+    outcomes = {rule_name: outcome(burn) for rule_name, burn in burns.items()}
+    f1, f2, payload, code, mass_final, speed, elements = outcomes[insertion]
     failed = code != FAIL_NONE
-    f1, f2 = penalised_objectives(f1, float(f2), failed)
-    # eq 8.2; a run that did not fail has mass left above the empty mass, so its payload is > 0
-    payload = 0.0 if failed else max(0.0, float(payload_mass(f1, float(take_off_mass), float(empty_mass))))
+    accuracy = orbit_accuracy(elements, target, mu)
+    # the plane change a satellite would make after separation: node and inclination error (lateral); the
+    # longitudinal problem aims at the inclination only (its node is not a target)
+    theta = accuracy.plane_error if lateral else abs(accuracy.inclination_error)
+    exact = 0.0 if failed else float(exact_orbit_payload(payload, mass_final, float(target.speed), theta))
     return AscentObjectives(
-        float(f1),
-        float(f2),
+        f1,
+        f2,
         payload,
         failed,
-        float(mass_final),
+        mass_final,
         altitude,
         speed,
         elements,
-        burn,
+        burns[insertion],
         FAILURE_REASONS[code],
+        insertion,
+        accuracy,
+        exact,
+        outcomes["true"][2],
+        outcomes["thesis"][2],
+        apogee_margin,
     )
 
 
@@ -459,14 +493,14 @@ __all__ = [
     "Circularisation",
     "TargetOrbit",
     "ascent_objectives",
-    "circularisation_kernel",
+    "INSERTIONS",
+    "Accuracy",
+    "orbit_accuracy",
     "circularise",
     "fuel_objective",
     "inclination_objective",
     "failure_code",
     "is_failed_run",
-    "mass_after_burn",
-    "maximum_delta_v",
     "normalised_shortfall",
     "payload_mass",
     "penalised_objectives",

@@ -127,3 +127,10 @@ def case_hash(*parts) -> str:
     """Hash (16 hex digits) of everything a result depends on; floats enter exactly."""
     text = json.dumps([_plain(p) for p in parts], sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def derived_seed(*parts) -> int:
+    """A seed in [0, 2^32) derived from ``parts`` (e.g. a command's seed, the run's optimiser seed and its launch
+    time): runs of different seeds or launch times draw independent samples; the same parts, the same seed."""
+    text = json.dumps([_plain(p) for p in parts], separators=(",", ":"))
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")

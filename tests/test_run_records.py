@@ -1,0 +1,118 @@
+"""A run's settings travel with it: run.json records the whole scenario, and the commands that read a run fly its
+individuals exactly as the optimiser did; every random draw of a run derives from its own seed and launch time."""
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nasp_drake import simulate as simulate_command
+from nasp_drake.campaign import refine as R
+from nasp_drake.campaign.runs import RunRecordError, read_run, simulate_command as command_line
+from nasp_drake.gnc.decision import Decision
+from nasp_drake.gnc.settings import GncSettings
+from nasp_drake.outcome.objectives import TargetOrbit
+from nasp_drake.runtime.records import derived_seed
+from nasp_drake.simulation.evaluate import evaluate
+from nasp_drake.simulation.scenario import AscentScenario
+
+EXAMPLE = "examples/decision_t0_0_reaches_orbit.json"
+#: a lateral decision at t0 = -1 h that reaches 120 km (from a launch-window campaign)
+LATERAL_INDIVIDUAL = {
+    "gamma_1_deg": 21.61806, "gamma_2_deg": 22.997631, "gamma_3_deg": 3.099428, "gamma_4_deg": 0.229171,
+    "gamma_5_deg": 0.179139, "gamma_6_deg": 0.115765, "alpha_1_deg": 3.626257, "alpha_2_deg": 1.11079,
+    "alpha_3_deg": 2.706439, "pull_up_altitude_km": 50.757018, "cutoff_altitude_km": 78.512542,
+    "max_equivalence_ratio": 1.286263, "delta_i0_deg": -24.780231, "steepness": 2.678512, "x_half": 0.666711}
+
+
+@pytest.fixture(scope="module")
+def tables_tm():
+    from nasp_drake.model.vehicle.data import load_vehicle
+    from nasp_drake.model.vehicle.tables import DEFAULT_TABLE_DIR
+    return load_vehicle(DEFAULT_TABLE_DIR)
+
+
+def test_a_scenario_survives_its_record_exactly():
+    s = AscentScenario(launch_time_s=-3600.0, settings=GncSettings(control_law="thesis"), insertion="thesis",
+                       target=TargetOrbit()._replace(raan=0.4679312577), take_off_mass_kg=133800.0,
+                       empty_mass_kg=58968.0, actuator_bias=(1e-3,) + (0.0,) * 8, failure_rule="thesis")
+    assert AscentScenario.from_record(json.loads(json.dumps(s.to_record()))) == s
+    with pytest.raises(ValueError, match="does not know: warp_drive"):
+        AscentScenario.from_record({**s.to_record(), "warp_drive": 1})
+
+
+def test_an_older_run_json_is_reconstructed_with_the_thesis_insertion(tmp_path):
+    (tmp_path / "run.json").write_text(json.dumps({
+        "config": {"lateral": True, "duration_s": 3000.0}, "launch_time_s": 1800.0, "seed": 200,
+        "control_law": "thesis", "failure_rule": "strict", "target_orbit": {"raan_rad": 0.5},
+        "masses": {"take_off_mass_kg": 133800.0, "empty_mass_kg": 58968.0}, "decision_names": ["a"]}))
+    record = read_run(tmp_path)
+    s = record.scenario
+    assert (s.launch_time_s, s.insertion, s.settings.control_law, s.target.raan, s.duration_s) == (
+        1800.0, "thesis", "thesis", 0.5, 3000.0)
+    assert record.lateral and record.seed == 200 and "reconstructed" in record.source
+
+
+def test_a_folder_without_a_run_is_refused_in_one_line(tmp_path):
+    with pytest.raises(RunRecordError, match="not a run directory"):
+        read_run(tmp_path)
+
+
+def test_seeds_and_launch_times_draw_independent_refinement_samples():
+    lower, upper = np.zeros(4), np.ones(4)
+    seeds = {(s, t0): derived_seed("refine-sobol", 2022, s, t0) for s in (100, 200, 300) for t0 in (-7200.0, 3600.0)}
+    assert len(set(seeds.values())) == len(seeds)  # no two runs share a scrambling
+    a = R.sobol_points(lower, upper, 16, seeds[(100, 3600.0)])
+    b = R.sobol_points(lower, upper, 16, seeds[(200, 3600.0)])
+    assert not np.allclose(a, b)
+    assert derived_seed("refine-sobol", 2022, 100, 3600.0) == seeds[(100, 3600.0)]  # and the same run, the same
+
+
+def test_tolerance_constraint_and_starts():
+    table = pd.DataFrame({"node_error_deg": [0.1, -0.5, 0.2, 3.0], "inclination_error_deg": [0.05, 0.0, 0.2, 0.0],
+                          "payload_kg": [4000.0, 6000.0, 5000.0, 7000.0]})
+    violation = R.tolerance_violation(0.25, 0.1)
+    np.testing.assert_allclose(violation(table), [0.0, 1.0, 1.0, 11.0])
+    np.testing.assert_allclose(R.tolerance_violation(0.25, 0.1, lateral=False)(table), [0.0, 0.0, 1.0, 0.0])
+    starts, reach = R.tolerance_starts(table, 3, violation)
+    assert list(starts["payload_kg"]) == [4000.0, 6000.0, 5000.0] and list(reach) == [False, True, True]
+
+
+def _lateral_run(tmp_path, scenario, decision):
+    run = tmp_path / "t0_-3600s" / "seed_100"
+    run.mkdir(parents=True)
+    (run / "run.json").write_text(json.dumps({
+        "config": {"lateral": True}, "launch_time_s": scenario.launch_time_s, "seed": 100, "lateral": True,
+        "scenario": scenario.to_record(), "decision_names": list(decision.to_dict().keys())[:-1]}))
+    return run
+
+
+def test_simulate_from_run_flies_the_runs_own_settings(tmp_path, tables_tm, capsys):
+    """A lateral individual (t0 = -1 h, reaches 120 km) of a run made with chapter-8 masses, the thesis insertion
+    and a target node of its own: simulate --from-run gives its payload and f2 to 1e-9 (the plain command, with the
+    defaults, would not)."""
+    decision = Decision(**LATERAL_INDIVIDUAL, lateral=True)
+    scenario = AscentScenario(launch_time_s=-3600.0, insertion="thesis", target=TargetOrbit()._replace(
+        raan=math.radians(26.81)), take_off_mass_kg=133800.0, empty_mass_kg=58968.0)
+    run = _lateral_run(tmp_path, scenario, decision)
+    expected = evaluate(decision, scenario, tables_tm)
+    vector = tmp_path / "individual.json"
+    vector.write_text(json.dumps(decision.to_dict()))
+    out = tmp_path / "reflown"
+    assert simulate_command.main(["--from-run", str(run), "--decision-vector", str(vector), "--path", "fast",
+                                  "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["objectives"]["f2"] == pytest.approx(expected.f2, abs=1e-9)
+    assert summary["objectives"]["payload_kg"] == pytest.approx(expected.payload_kg, abs=1e-9)
+    assert summary["objectives"]["insertion"] == "thesis" and summary["termination_reason"] == "target_altitude_reached"
+    assert expected.payload_kg > 1000.0
+    plain = evaluate(decision, AscentScenario(launch_time_s=-3600.0), tables_tm)
+    assert abs(plain.payload_kg - expected.payload_kg) > 100.0  # the defaults are another scenario
+    assert "reflown" in command_line(run, vector, out=out) and "--from-run" in command_line(run, vector)
+    # a flag that would change the run's settings is refused in one line
+    with pytest.raises(SystemExit) as exc:
+        simulate_command.main(["--from-run", str(run), "--decision-vector", str(vector), "--mass-preset",
+                               "thesis-ch4", "--out", str(tmp_path / "x")])
+    assert exc.value.code == 2 and "cannot change them" in capsys.readouterr().err
