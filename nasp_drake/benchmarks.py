@@ -57,7 +57,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.benchmarks", description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", action="store_true", help="print one JSON object (progress goes to stderr)")
     parser.add_argument("--batch", type=int, default=16, help="batch size for the all-cores figure (default 16, about "
-                        "a minute in all; issue 11 measures --batch 64)")
+                        "a minute in all; docs/speed.md measures --batch 64)")
     parser.add_argument("--repeats", type=int, default=3, help="repeats of the fast-path and floor timings (min; default 3)")
     parser.add_argument("--skip-drake", action="store_true", help="skip the Drake-path ascent")
     parser.add_argument("--tables", default=None, help="directory of the vehicle tables")

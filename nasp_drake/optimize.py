@@ -48,8 +48,8 @@ import signal
 import sys
 from pathlib import Path
 
-from .campaign.optimizer import (EXIT_INTERRUPTED, THESIS_LAUNCH_TIMES, Interrupted, OptimizeError, _on_sigint, _say,
-                                 config_from_args, plan_text, prepare_out, run_dirs, run_one)
+from .campaign.optimizer import (EXIT_INTERRUPTED, THESIS_LAUNCH_TIMES, CampaignLock, Interrupted, OptimizeError,
+                                 _on_sigint, _say, config_from_args, plan_text, prepare_out, run_dirs, run_one)
 from .campaign.pareto import feasible
 
 
@@ -104,6 +104,20 @@ def _parse(argv):
     return parser, parser.parse_args(argv)
 
 
+def run_summary(run_dir, table) -> str:
+    """The result line of a finished run (printed also under --quiet, which silences progress only)."""
+    ok = feasible(table)
+    line = f"{run_dir}: {len(ok)}/{len(table)} feasible (reach 120 km within the Table 8.6 limits)"
+    if len(ok):
+        best = ok.sort_values("payload_kg").iloc[-1]
+        line += f"; most payload {best['payload_kg']:,.0f} kg (f2 {best['f2']:.4f}"
+        if "node_error_deg" in best:
+            line += (f", node error {best['node_error_deg']:+.2f} deg, inclination error "
+                     f"{best['inclination_error_deg']:+.3f} deg")
+        line += f"); best f2 {ok['f2'].min():.4f}"
+    return line
+
+
 def main(argv=None):
     from .campaign import problem as problem_module
 
@@ -111,13 +125,21 @@ def main(argv=None):
     try:
         config, resume = config_from_args(parser, args)
         prepare_out(config, resume, args.overwrite)
+        lock = CampaignLock(config.out).__enter__()
     except OptimizeError as exc:
         parser.exit(2, f"error: {exc}\n")
-    # --- scale-out: the campaign's runs and batches on a Dask cluster (its flags checked first)
-    if args.scheduler is not None:
-        from .campaign.scaleout import main_on_cluster
-        return main_on_cluster(parser, args, config, resume, before_run=lambda: _say(config, plan_text(config)))
-    # --- end scale-out
+    try:
+        # --- scale-out: the campaign's runs and batches on a Dask cluster (its flags checked first)
+        if args.scheduler is not None:
+            from .campaign.scaleout import main_on_cluster
+            return main_on_cluster(parser, args, config, resume, before_run=lambda: _say(config, plan_text(config)))
+        # --- end scale-out
+        return _run_here(parser, config, resume, problem_module)
+    finally:
+        lock.__exit__(None, None, None)
+
+
+def _run_here(parser, config, resume, problem_module) -> int:
     _say(config, plan_text(config))
     problem_module.INTERRUPTED = False
     try:
@@ -127,9 +149,7 @@ def main(argv=None):
     try:
         for t0, seed, run_dir in run_dirs(config):
             table = run_one(config, t0, seed, run_dir, resume=resume)
-            ok = feasible(table)
-            _say(config, f"{run_dir}: {len(ok)}/{len(table)} feasible (reach 120 km within the Table 8.6 limits)"
-                 + (f", best f1 {ok['f1'].min():.4f}, best f2 {ok['f2'].min():.4f}" if len(ok) else ""))
+            print(run_summary(run_dir, table), flush=True)
     except Interrupted as exc:
         print(str(exc), file=sys.stderr, flush=True)
         return EXIT_INTERRUPTED

@@ -170,8 +170,18 @@ def build_parser():
     parser.add_argument("--tables", type=Path, default=None,
                         help=f"folder of the vehicle tables (default: ${TABLES_ENV}, else the repository's tables/, "
                              "else the copy installed with the package)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--overwrite", action="store_true", help="replace the results an --out folder already holds")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar (the result line is printed)")
     return parser
+
+
+def _check_out(out: Path, overwrite: bool):
+    """Refuse an --out that is a file, or that holds results of an earlier run (unless --overwrite)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder; give a folder path")
+    if out.is_dir() and not overwrite and any((out / name).exists() for name in ("summary.json", "trajectory.csv")):
+        raise ValueError(f"--out {out} already holds results (summary.json); give a new folder or --overwrite")
 
 
 def read_decision_file(path: Path):
@@ -280,6 +290,9 @@ def run(args, argv) -> tuple:
     if from_run is not None:
         pass
     elif args.scenario in ASCENTS:
+        if args.scenario == "nominal" and any(v is not None for v in (args.delta_i0, args.steepness, args.x_half)):
+            raise ValueError("--delta-i0, --steepness and --x-half are the lateral guidance's parameters: give "
+                             "--scenario lateral (the nominal ascent holds its launch heading)")
         decision = _decision(args)
         scenario = runner.scenario_with_masses(args.mass_preset, launch_time_s=args.launch_time, duration_s=duration,
                                                dt_s=args.dt, **_ascent_settings(args))
@@ -328,8 +341,9 @@ def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        out = prepare_out_dir(args.out)
+        _check_out(args.out, args.overwrite)  # before the flight: a refusal costs nothing
         trajectory, summary, record = run(args, argv)
+        out = prepare_out_dir(args.out)
         write_outputs(out, trajectory, summary, record)
     except (ValueError, TypeError, KeyError) as exc:  # TableError is a ValueError
         parser.exit(2, f"error: {exc}\n")

@@ -234,8 +234,10 @@ def main(argv=None):
     parser.add_argument("--param", help=f"perturbation to sweep one at a time: {', '.join(catalogue.CATALOGUE)}")
     parser.add_argument("--levels", type=float, nargs="+", help="levels in the perturbation's unit (default: its own)")
     parser.add_argument("--decision-vector", type=Path, help="JSON decision vector by name (default: Table 8.13 centre)")
-    parser.add_argument("--from-run", type=Path, help="an optimisation run directory (individuals.json)")
-    parser.add_argument("--individual", choices=("efficient", "accurate", "balanced"), default="balanced")
+    parser.add_argument("--from-run", type=Path, help="an optimisation run directory (t0_*/seed_*): fly its selected "
+                        "--individual with every setting of the run (masses, G&C law, target node, insertion, tables)")
+    parser.add_argument("--individual", choices=("efficient", "accurate", "balanced"), default="balanced",
+                        help="with --from-run: the run's selected individual of that name (default balanced)")
     parser.add_argument("--launch-time", type=float, default=None, help="launch time t0 [s] (default 0 or the run's)")
     parser.add_argument("--monte-carlo", type=int, help="number of joint dispersions")
     parser.add_argument("--dist", action="append", default=[], help="name=normal:mu,sigma or name=uniform:low,high")
@@ -319,6 +321,8 @@ def main(argv=None):
             levels = list(args.levels if args.levels else p.default_levels)
             if 0.0 not in levels:
                 levels = [0.0] + levels  # the unperturbed reference
+            for v in levels:
+                p.check(float(v))
             cases = [{**base, "index": i, "levels": {args.param: float(v)}} for i, v in enumerate(levels)]
         else:
             specs = list(args.dist)
@@ -342,6 +346,13 @@ def main(argv=None):
                 samples = sample(dists, rng.random((args.monte_carlo, d)))
             cases = [{**base, "index": i, "levels": {dists[j][0]: float(s[j]) for j in range(d)}}
                      for i, s in enumerate(samples)]
+            for j, (name, *_rest) in enumerate(dists):
+                lo, hi = float(samples[:, j].min()), float(samples[:, j].max())
+                try:
+                    catalogue.get(name).check(lo)
+                    catalogue.get(name).check(hi)
+                except ValueError as exc:
+                    raise ValueError(f"the --dist of {name} draws levels in [{lo:g}, {hi:g}]: {exc}") from None
     except ValueError as exc:
         parser.exit(2, f"error: {exc}\n")
 
@@ -410,11 +421,21 @@ def main(argv=None):
     (out / "run.json").write_text(json.dumps({"argv": sys.argv if argv is None else argv, "seed": args.seed,
                                               "decision": base["decision"], "launch_time_s": launch_time,
                                               "distributions": dists, "summary": summary, "versions": versions(),
-                                              "failure_rule": args.failure_rule, "duration_s": args.duration,
+                                              "failure_rule": base["failure_rule"], "duration_s": base["duration_s"],
+                                              "scenario": base["scenario"],
+                                              "from_run": str(args.from_run) if args.from_run else None,
                                               "code_fingerprint": fingerprints(tables),
                                               "started_unix": started, "finished_unix": time.time()}, indent=2,
                                              default=float) + "\n")
-    if not args.quiet:
+    # the result, also under --quiet (which silences progress only): one line per level, or the Monte-Carlo summary
+    if args.param:
+        for _, r in table.sort_values("level").iterrows():
+            verdict = (f"FAILED ({r['failure_reason'] or r['termination_reason']})" if r["failed"] else
+                       f"payload {r['payload_kg']:,.0f} kg, f2 {r['f2']:.4f}")
+            print(f"{args.param} = {r['level']:g} {catalogue.get(args.param).unit}: {r['termination_reason']}, {verdict}")
+        for index, message in errors.items():
+            print(f"case {index}: error: {message}")
+    if args.monte_carlo or not args.quiet:
         print(json.dumps(summary, indent=2, default=float))
     return 0 if not errors else 1
 

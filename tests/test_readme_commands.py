@@ -34,7 +34,7 @@ SWEEP = ("python -m sensitivity.sweep --param elevon_bias --decision-vector exam
          "--out runs/elevon")
 DIGITIZE = "python tables/digitize/build.py && python tables/digitize/report.py"
 CACHE = "python -m nasp_drake.cache"
-QUICK = "python -m nasp_drake.optimize --out runs/quick --population 16 --generations 3 --algorithm moead_gen"
+QUICK = "python -m nasp_drake.optimize --out runs/quick --population 16 --generations 3 --algorithm moead_gen --overwrite"
 THESIS = "python -m nasp_drake.optimize --out runs/thesis --population 300 --generations 500 --seeds 100 200 300"
 WINDOW = ("python -m nasp_drake.optimize --out runs/window --lateral --population 300 --generations 500 "
           "--mock-decision-vector examples/decision_t0_0_reaches_orbit.json --launch-time "

@@ -66,7 +66,7 @@ def test_report_of_a_finished_and_an_interrupted_launch_time(tmp_path):
     runs = out["runs"].set_index("launch_time_s")
     assert runs.loc[0.0, "state"] == "finished" and runs.loc[3600.0, "state"] == "interrupted"
     text = (tmp_path / "report" / "report.md").read_text()
-    assert "| 0 | 100 | finished | 1 |" in text and "| 3600 | 100 | interrupted | 1 |" in text
+    assert "| 0 | 100 | finished | 1 | no |" in text and "| 3600 | 100 | interrupted | 1 | no |" in text
     assert "5,106" in text and "3,426" in text  # thesis Table 8.15 beside ours
     # each selection's decision vector and the command that flies it again with its run's settings
     assert (tmp_path / "report" / "selected_t0_0s.json").exists()

@@ -116,3 +116,57 @@ def test_simulate_from_run_flies_the_runs_own_settings(tmp_path, tables_tm, caps
         simulate_command.main(["--from-run", str(run), "--decision-vector", str(vector), "--mass-preset",
                                "thesis-ch4", "--out", str(tmp_path / "x")])
     assert exc.value.code == 2 and "cannot change them" in capsys.readouterr().err
+
+
+def test_every_optimise_flag_can_come_from_the_toml_file_under_its_own_name(tmp_path):
+    from nasp_drake.campaign.optimizer import OptimizeError, config_from_args
+    from nasp_drake.optimize import _parse
+
+    conf = tmp_path / "c.toml"
+    conf.write_text('out = "x"\npopulation = 8\ngenerations = 2\nduration = 300.0\nlaunch_time = [0, 3600]\n'
+                    'insertion = "thesis"\nscheduler = "local:2"\nchunk_size = 4\noverwrite = true\n')
+    parser, args = _parse(["--config", str(conf)])
+    config, resume = config_from_args(parser, args)
+    assert (config.duration_s, config.launch_times, config.insertion, config.population) == (300.0, (0.0, 3600.0),
+                                                                                             "thesis", 8)
+    assert args.scheduler == "local:2" and args.chunk_size == 4 and args.overwrite and not resume
+    # the command line wins over the file
+    parser, args = _parse(["--config", str(conf), "--chunk-size", "2", "--population", "10"])
+    config, _ = config_from_args(parser, args)
+    assert args.chunk_size == 2 and config.population == 10
+    conf.write_text('out = "x"\nduration = 300.0\nduration_s = 200.0\n')
+    with pytest.raises(OptimizeError, match="not both"):
+        config_from_args(*_parse(["--config", str(conf)]))
+
+
+def test_a_campaign_folder_takes_one_optimize_at_a_time(tmp_path):
+    from nasp_drake.campaign.optimizer import CampaignLock, OptimizeError
+
+    with CampaignLock(tmp_path):
+        with pytest.raises(OptimizeError, match="in use by another optimize command"):
+            with CampaignLock(tmp_path):
+                pass
+    with CampaignLock(tmp_path):  # released
+        pass
+
+
+def test_a_run_killed_in_its_first_population_does_not_block_the_command(tmp_path):
+    from nasp_drake.campaign.optimizer import RunConfig, prepare_out
+
+    skeleton = tmp_path / "t0_0s" / "seed_100" / "generations"
+    skeleton.mkdir(parents=True)  # what a SIGKILL during the first population leaves
+    prepare_out(RunConfig(out=str(tmp_path), population=8, generations=1), resume=False, overwrite=False)
+    assert not skeleton.parent.exists()
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--population", "1000000000", "--generations", "1"], "--population must be in [5, 100,000]"),
+    (["--population", "8", "--generations", "10000000"], "--generations in [1, 1,000,000]"),
+])
+def test_absurd_sizes_are_refused_with_the_accepted_range(tmp_path, capsys, flags, message):
+    from nasp_drake.optimize import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--out", str(tmp_path / "o"), *flags])
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import pickle
 import shutil
 import signal
@@ -30,6 +31,8 @@ THESIS_LAUNCH_TIMES = (0, 600, -600, 1200, -1200, 1800, -1800, 3600, -3600, 7200
 SECONDS_PER_ASCENT = 0.3
 #: |t0| beyond a day is no launch window (the Earth's orientation repeats after a sidereal day)
 MAX_LAUNCH_TIME_S = 86400.0
+#: largest accepted sizes (the thesis: 300 x 500; far beyond them a run would not fit in memory or a lifetime)
+MAX_POPULATION, MAX_GENERATIONS = 100_000, 1_000_000
 #: exit status of a run stopped by Ctrl-C (the shell's 128 + SIGINT)
 EXIT_INTERRUPTED = 130
 
@@ -127,6 +130,10 @@ def validate_config(config: RunConfig):
     from .problem import resolve_bounds
     if config.population < 5:
         raise OptimizeError(f"--population must be at least 5 (MOEA/D neighbourhoods), got {config.population}")
+    if config.population > MAX_POPULATION or config.generations > MAX_GENERATIONS:
+        raise OptimizeError(f"--population must be in [5, {MAX_POPULATION:,}] and --generations in [1, "
+                            f"{MAX_GENERATIONS:,}] (the thesis: 300 x 500), got {config.population} x "
+                            f"{config.generations}")
     if config.generations < 1:
         raise OptimizeError(f"--generations must be at least 1, got {config.generations}")
     if config.algorithm not in ("moead", "moead_gen"):
@@ -402,11 +409,27 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
     return table
 
 
+def config_of(meta: dict) -> RunConfig:
+    """The RunConfig a run.json records (settings added since it was written take their defaults)."""
+    known = {f.name for f in dataclasses.fields(RunConfig)}
+    values = {k: v for k, v in meta.get("config", {}).items() if k in known}
+    for key in ("seeds", "launch_times"):
+        if key in values:
+            values[key] = tuple(values[key])
+    return RunConfig(**values)
+
+
 def finish_run(config: RunConfig, run_dir: Path, table: pd.DataFrame, problem):
-    """Front (feasible), infeasible individuals, selected individuals with trajectories, and the plots."""
+    """Front (feasible), infeasible individuals, selected individuals with trajectories, and the plots, of the
+    final generation ``table`` together with every refinement point of the run (``refine_*.csv``), so that a
+    refined run stays whole through a later ``--resume``."""
     from ..simulation.evaluate import evaluate
 
     names = list(problem.names)
+    refined = [pd.read_csv(p).assign(source=p.stem) for p in sorted(run_dir.glob("refine_*.csv"))]
+    if refined:
+        table = pd.concat([table.assign(source=table["source"] if "source" in table else "generation"), *refined],
+                          ignore_index=True)
     front = pareto_front(table, names)
     atomic_write(run_dir / "front.csv", front.to_csv(index=False))
     infeasible = distinct(table[table["failed"].astype(bool)], names)
@@ -457,6 +480,17 @@ def run_masses(config: RunConfig) -> tuple[float, float]:
     return take_off, empty
 
 
+#: TOML keys named as their flags (--duration, --launch-time) -> RunConfig fields
+TOML_ALIASES = {"duration": "duration_s", "launch_time": "launch_times"}
+#: flags of how a campaign runs (where, whether to continue or overwrite), not of what it computes
+COMMAND_ONLY_KEYS = ("scheduler", "chunk_size", "concurrent_runs", "overwrite", "thesis_scale", "resume")
+
+
+def _without_config(args):
+    import argparse
+    return argparse.Namespace(**{**vars(args), "config": None})
+
+
 def config_from_args(parser, args) -> tuple[RunConfig, bool]:
     """The campaign's settings (flags over TOML over defaults; a resume: the stored ones, --generations
     and --quiet only); raises OptimizeError with one line for a refusal."""
@@ -473,10 +507,9 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
                                 "given); start a new --out for other settings")
         meta_files = sorted(Path(args.resume).glob("t0_*/seed_*/run.json"))
         if not meta_files:
-            raise OptimizeError(f"{args.resume} holds no run to resume (no t0_*/seed_*/run.json)")
-        values = json.loads(meta_files[0].read_text())["config"]
-        values["seeds"] = tuple(values["seeds"])
-        values["launch_times"] = tuple(values["launch_times"])
+            raise OptimizeError(f"{args.resume} holds no run to resume (no t0_*/seed_*/run.json; a run stopped during "
+                                "its first population finished nothing: run the original command again)")
+        values = dataclasses.asdict(config_of(json.loads(meta_files[0].read_text())))
         values["out"] = str(args.resume)
         if args.generations is not None:
             values["generations"] = args.generations
@@ -488,11 +521,34 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
                 values = tomllib.loads(Path(args.config).read_text())
             except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
                 raise OptimizeError(f"cannot read config file {args.config}: {exc}") from None
+            # every flag may be written under its own name (underscores for dashes); the RunConfig field names
+            # (duration_s, launch_times) are accepted too
+            for flag_name, field_name in TOML_ALIASES.items():
+                if flag_name in values:
+                    if field_name in values:
+                        raise OptimizeError(f"{args.config}: give {flag_name} or {field_name}, not both")
+                    values[field_name] = values.pop(flag_name)
+            for key in COMMAND_ONLY_KEYS:  # how to run, not what: they go to the command's own arguments
+                if key in values:
+                    value = values.pop(key)
+                    if getattr(args, key) in (None, False):
+                        setattr(args, key, Path(value) if key == "resume" else value)
+            if args.resume is not None:  # resume = "DIR" in the file: the stored settings, as --resume DIR
+                extra = sorted(set(values) - {"generations", "quiet"})
+                if extra:
+                    raise OptimizeError(f"{args.config}: resume continues the stored settings; {', '.join(extra)} "
+                                        "cannot change them (only generations and quiet may be given)")
+                plain = _without_config(args)
+                for key in ("generations", "quiet"):
+                    if key in values and getattr(plain, key) is None:
+                        setattr(plain, key, values[key])
+                return config_from_args(parser, plain)
             known = {f.name for f in dataclasses.fields(RunConfig)}
             unknown = sorted(set(values) - known)
             if unknown:
+                accepted = sorted((known - set(TOML_ALIASES.values())) | set(TOML_ALIASES) | set(COMMAND_ONLY_KEYS))
                 raise OptimizeError(f"{args.config}: unknown setting(s) {', '.join(unknown)}; accepted: "
-                                    f"{', '.join(sorted(known))}")
+                                    f"{', '.join(accepted)}")
             _check_types(values, str(args.config))
             if "launch_times" in values:
                 values["launch_times"] = tuple(float(v) for v in values["launch_times"])
@@ -515,11 +571,57 @@ def config_from_args(parser, args) -> tuple[RunConfig, bool]:
     return config, resume
 
 
+def _skeletons(root: Path) -> list[Path]:
+    """Run folders holding nothing but an empty generations/ folder (a run killed in its first population)."""
+    out = []
+    for d in root.glob("t0_*/seed_*"):
+        entries = list(d.iterdir())
+        if all(e.name == "generations" and e.is_dir() and not any(e.iterdir()) for e in entries):
+            out.append(d)
+    return out
+
+
+class CampaignLock:
+    """An exclusive lock on a campaign folder for the life of one optimize command (a second command on the same
+    --out, a concurrent --resume included, is refused instead of interleaving its checkpoints)."""
+
+    def __init__(self, root: Path):
+        self.path = Path(root) / ".optimize.lock"
+        self._fh = None
+
+    def __enter__(self):
+        import fcntl
+        self._fh = open(self.path, "a+")
+        try:
+            fcntl.flock(self._fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._fh.seek(0)
+            holder = self._fh.read().strip() or "another process"
+            self._fh.close()
+            raise OptimizeError(f"--out {self.path.parent} is in use by another optimize command ({holder}); wait "
+                                "for it to finish (or stop it), then --resume") from None
+        self._fh.seek(0)
+        self._fh.truncate()
+        self._fh.write(f"pid {os.getpid()}\n")
+        self._fh.flush()
+        return self
+
+    def __exit__(self, *exc):
+        import fcntl
+        fcntl.flock(self._fh, fcntl.LOCK_UN)
+        self._fh.close()
+        return False
+
+
 def prepare_out(config: RunConfig, resume: bool, overwrite: bool):
     """Check that --out can hold the campaign; refuse to mix with earlier runs (or delete them: --overwrite)."""
     root = Path(config.out)
     if root.exists() and not root.is_dir():
         raise OptimizeError(f"--out {root} is a file, not a folder")
+    if root.is_dir():
+        # a run killed while it flew its first population left only its folders: nothing of it was finished
+        for skeleton in _skeletons(root):
+            shutil.rmtree(skeleton)
     if not resume:
         used = [d for _, _, d in run_dirs(config) if d.exists() and any(d.iterdir())]
         others = sorted(p.parent.name + "/" + p.name for p in root.glob("t0_*/seed_*")) if root.is_dir() else []

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import pickle
@@ -307,6 +308,10 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
             out["local_starts"] = len(starts)
             out["local_evaluations"] = len(table)
     front = merge_front(run_dir, problem.names)
+    # the run stays whole: its selected individuals, their trajectories and its plots include the refined points
+    from .optimizer import config_of, finish_run
+    if meta:
+        finish_run(dataclasses.replace(config_of(meta), quiet=True), run_dir, last, problem)
     out["front_size"] = len(front)
     out["best_payload_after_kg"] = float(front["payload_kg"].max()) if not front.empty else float("nan")
     return out

@@ -63,8 +63,10 @@ def discover_runs(campaign: Path) -> pd.DataFrame:
             gens = sorted((seed_dir / "generations").glob("gen_*.csv"))
             finished = bool(meta.get("finished_unix")) and (seed_dir / "front.csv").exists()
             state = "finished" if finished else ("interrupted" if gens else "empty")
+            refined = sorted(p.stem.removeprefix("refine_") for p in seed_dir.glob("refine_*.csv"))
             rows.append({"launch_time_s": t0, "seed": seed_dir.name.removeprefix("seed_"), "dir": seed_dir,
-                         "state": state, "generations": max(len(gens) - 1, 0), "meta": meta})
+                         "state": state, "generations": max(len(gens) - 1, 0), "meta": meta,
+                         "refined": ", ".join(refined) if refined else "no"})
     if not rows:
         raise ReportError(f"{campaign}: holds no run (expected t0_<t0>s/seed_<seed>/ directories from "
                           f"python -m nasp_drake.optimize)")
@@ -294,9 +296,9 @@ def _markdown(campaign, runs, payload, budget, raan, selected) -> str:
              "de Vries (2022) Tables 8.15 (payload) and 8.16 (delta-V budget). Payload = propellant left after the "
              "insertion burn at 120 km (eq 8.2) with the run's insertion rule (true: onto the circular orbit; thesis: "
              "along the velocity, eq 5.23); only ascents that reach 120 km and are not failed count.", "",
-             "## Runs", "", "| launch time [s] | seed | state | generations |", "|---|---|---|---|"]
+             "## Runs", "", "| launch time [s] | seed | state | generations | refined |", "|---|---|---|---|---|"]
     for _, r in runs.sort_values(["launch_time_s", "seed"]).iterrows():
-        lines.append(f"| {r['launch_time_s']:g} | {r['seed']} | {r['state']} | {r['generations']} |")
+        lines.append(f"| {r['launch_time_s']:g} | {r['seed']} | {r['state']} | {r['generations']} | {r['refined']} |")
     lines += ["", "## Payload per launch time (thesis Table 8.15)", "",
               f"Selected: of the feasible ascents of all seeds whose orbit is within {tol_node:g} deg of the target "
               f"node and {tol_incl:g} deg of the target inclination, the one with the most payload. Exact orbit: its "
