@@ -256,8 +256,8 @@ def _ascent_settings(args) -> dict:
     from .outcome.objectives import TargetOrbit
 
     out = {}
-    if args.control_law is not None:
-        out["settings"] = GncSettings(control_law=args.control_law)
+    if args.control_law is not None or args.dt != 0.1:  # the G&C update period is the RK4 step
+        out["settings"] = GncSettings(control_law=args.control_law or "robust", update_period=args.dt)
     if args.failure_rule is not None:
         out["failure_rule"] = args.failure_rule
     if args.insertion is not None:

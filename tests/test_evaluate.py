@@ -77,3 +77,26 @@ def test_falling_back_above_60_km_ends_the_ascent_on_energy():
     assert T.termination_code(100.0, x, 40e3, 0.0, limits) == T.RUNNING
     # off unless asked for: the orbit and plant checks coast through their perigee and apogee
     assert T.termination_code(100.0, x, 110e3, 0.0, T.termination_limits()) == T.RUNNING
+
+
+def test_many_scenarios_in_one_batch_equal_each_alone():
+    """The public batch API: launch times, masses, durations, biases and control laws differ per ascent; every
+    result is, to the bit, the one its scenario gives alone."""
+    from nasp_drake.gnc.settings import GncSettings
+    from nasp_drake.simulation.evaluate import evaluate_many
+
+    bias = [0.0] * 9
+    bias[0] = math.radians(0.5)
+    cases = [(nominal_decision(), dataclasses.replace(SCENARIO, launch_time_s=-3600.0)),
+             (nominal_decision(lateral=True, delta_i0_deg=5.0), dataclasses.replace(
+                 SCENARIO, launch_time_s=1800.0, take_off_mass_kg=133800.0, empty_mass_kg=58968.0, duration_s=9.0)),
+             (nominal_decision(), dataclasses.replace(SCENARIO, actuator_bias=tuple(bias),
+                                                      settings=GncSettings(control_law="thesis")))]
+    many = evaluate_many(cases, VEHICLE)
+    for (decision, scenario), result in zip(cases, many):
+        alone = evaluate(decision, scenario, VEHICLE)
+        assert result.final_state.tobytes() == alone.final_state.tobytes()
+        assert (result.f1, result.f2, result.time_s) == (alone.f1, alone.f2, alone.time_s)
+    assert many[1].time_s == pytest.approx(9.0)
+    with pytest.raises(TypeError, match="case 0: expected a \\(Decision, AscentScenario\\) pair"):
+        evaluate_many([(SCENARIO, nominal_decision())], VEHICLE)

@@ -23,6 +23,7 @@ from ..runtime.records import (atomic_write, atomic_write_bytes, case_hash, code
                               tables_fingerprint, versions)
 from .pareto import distinct, feasible, pareto_front, select_individuals
 
+from ..model.mission import DEFAULT_MASS_PRESET
 from ..model.vehicle.tables import DEFAULT_TABLE_DIR
 
 THESIS_LAUNCH_TIMES = (0, 600, -600, 1200, -1200, 1800, -1800, 3600, -3600, 7200, -7200)
@@ -74,7 +75,7 @@ class RunConfig:
     tables: str = str(DEFAULT_TABLE_DIR)
     control_law: str = "robust"  # GncSettings.control_law: "robust" (issue 12) or "thesis" (chapter 6 as printed)
     # masses: a mission.MASS_PRESETS name; chapter 8's by default, as the optimiser reproduces chapter 8's results
-    mass_preset: str = "thesis-ch8"
+    mass_preset: str = DEFAULT_MASS_PRESET
     duration_s: float = 4000.0  # [s] time limit of an ascent (thesis Table 5.11); shorter for quick looks and tests
     take_off_mass_kg: float | None = None  # [kg] overrides the preset's take-off mass
     empty_mass_kg: float | None = None  # [kg] overrides the preset's empty mass

@@ -239,6 +239,9 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
     if gain_x > 1e-9:
         axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
         phi = min(phi, max(phi0 + axial_room / gain_x, 0.0))
+    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # robust law 13: the cut-off located inside the coming step
+        phi *= RB.cutoff_fraction(fs[FS_ALTITUDE], speed * math.sin(fs[FS_FLIGHT_PATH_ANGLE]), gnc[C.G_H_CUTOFF],
+                                  gnc[C.G_UPDATE_PERIOD])
     u_out[M.U_EQUIVALENCE_RATIO] = phi
     cmd_out[C.C_SPEED_MAX] = v_max
     cmd_out[C.C_NU_V] = nu_v
@@ -443,7 +446,8 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point)
 def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
     """Robust law 4 (robust.saturation_hedged_alpha) on the instant's loads; ``point`` at (Mach, alpha)."""
     eps = u_in[M.U_THRUST_ELEVATION]
-    if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
+    if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) > gnc[C.G_TVC_LIMIT] - (1.0 + RB.TVC_HOLD_BAND) * gnc[
+            C.G_TVC_MARGIN]:  # within the hold's band (robust.saturation_hold_weight)
         da = 0.25 * C.DEG
         slope = RB.natural_pitch_moment_slope(
             V.basic_value_at_alpha(veh, point, V.BASIC_CM, alpha + da),

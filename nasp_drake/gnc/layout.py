@@ -73,6 +73,8 @@ SETTINGS = VectorLayout("G&C settings", (
     ("bank_error_max", 1, "rad", "largest bank_cmd - bank (robust law 9)"),
     ("vertex_heading_sensitivity", 1, "rad/rad", "d(chi_ref)/d(latitude) beyond which the heading law hands over "
                                                  "(robust law 10)"),
+    ("update_period", 1, "s", "G&C update period, the RK4 step (section 7.2.3); robust law 13 cuts the engine "
+                              "inside it"),
     ("gamma_node_altitudes", N_GAMMA_NODES, "m", "altitudes of the flight-path-angle nodes (Table 5.1)"),
     ("gamma_nodes", N_GAMMA_NODES, "rad", "flight-path angles at the nodes (decision vector)"),
     ("gamma_node_derivatives", N_GAMMA_NODES, "rad/m", "slopes of the flight-path-angle spline at the nodes"),
@@ -85,7 +87,7 @@ SETTINGS = VectorLayout("G&C settings", (
  G_CANARD_LIMIT, G_TVC_LIMIT, G_MAX_STEP, G_NU_GAMMA_WEIGHT, G_H_PULL_UP, G_H_CUTOFF, G_HEADING_GUIDANCE,
  G_TARGET_INCLINATION, G_DELTA_I0, G_STEEPNESS, G_X_HALF, G_TARGET_SPEED, G_CANARD_MACH, G_CONTROL_LAW,
  G_Q_SCHEDULE_REF, G_GAIN_FLOOR, G_ALPHA_ERROR_ASCENT, G_ALPHA_ERROR_PULL_UP, G_TVC_MARGIN, G_ELEVON_TRIM_SHARE,
- G_PULL_UP_SPEED_MIN, G_ELEVON_TRIM_MAX, G_BANK_LIMIT, G_BANK_ERROR_MAX, G_VERTEX_GUARD,
+ G_PULL_UP_SPEED_MIN, G_ELEVON_TRIM_MAX, G_BANK_LIMIT, G_BANK_ERROR_MAX, G_VERTEX_GUARD, G_UPDATE_PERIOD,
  G_GAMMA_H, G_GAMMA, G_GAMMA_D, G_ALPHA_H, G_ALPHA, G_ALPHA_D) = SETTINGS.offsets
 G_SIZE = SETTINGS.size
 

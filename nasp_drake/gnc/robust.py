@@ -28,7 +28,9 @@ exists, from the failure mechanisms measured on the thesis laws (docs/control_ro
    at its limit the pitch moment is no longer trimmed; moving alpha further in the direction that
    grows the untrimmed moment loses the vehicle (thesis Fig 9.29). The alpha command is then held
    at the current alpha in that direction (anti-windup of the outer loop), and released as soon as
-   the thrust vector leaves the limit, or the elevons regain authority.
+   the thrust vector leaves the limit, or the elevons regain authority. The hold engages over a band
+   below each threshold (:func:`saturation_hold_weight`), not at once, so that the ascent moves
+   continuously with the decision vector.
 5. **Neutral surfaces in the coast** (:func:`neutral_surface`). The thesis commands only the RCS after
    the cut-off and leaves the elevons and rudder at their last deflection (seen: -9 deg); an ascent
    that falls back meets the rising q with that deflection and ends on an alpha limit instead of on
@@ -84,6 +86,13 @@ longitudinally; docs/control_robustness.md):
     the vertical lift and diverged (13.6 deg at 3004 s); with it the run ends on time. The hold can
     release and re-engage as the elevons cross 60 %; the 1 deg step of law 9 keeps the bank from
     jumping meanwhile (with 5 deg the Table 8.13 centre, heading guidance on, lost control at 1792 s).
+13. **Cut-off inside the step** (:func:`cutoff_fraction`). The thesis cuts the engine at the first update
+    instant above the cut-off altitude, so the cut-off moves in whole 0.1 s steps as a decision parameter
+    changes: the propellant and the energy of the ascent jump with it (measured on a launch-window selection:
+    teeth of 1-4 kg in payload and 20-110 m in apogee between decisions 1e-4 of the range apart), which no local
+    optimiser can work on. In the update before the crossing the equivalence ratio is scaled by the share of
+    the coming period flown below the cut-off altitude, (h_cut - h) / (hdot dt) clipped to [0, 1], so the
+    engine's last impulse, and with it the payload and the apogee, move continuously with the decision.
 """
 
 import math
@@ -130,13 +139,37 @@ def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin
     the first thrust-vector saturation would cancel the pull-up (seen: alpha 1.3 instead of 3.4 deg,
     the ascent falls back from 100 km).
     """
-    if abs(elevation) < elevation_limit - margin or abs(elevon) < elevon_spent:
+    weight = saturation_hold_weight(elevation, elevation_limit, margin, elevon, elevon_spent)
+    if weight <= 0.0:
         return alpha_cmd
     step = alpha_cmd - alpha
     lacking = 1.0 if elevation > 0.0 else -1.0  # +1: nose-up moment in excess
     if step * dcm_dalpha_sign * lacking > 0.0:
-        return alpha
+        return alpha if weight >= 1.0 else alpha_cmd - weight * step
     return alpha_cmd
+
+
+#: width of the band below each threshold of hedge 4 over which its hold engages, as a share of the elevon limit's
+#: threshold (elevons) and in units of the thrust-vector margin (thrust vector); see :func:`saturation_hold_weight`
+ELEVON_HOLD_BAND = 0.1
+TVC_HOLD_BAND = 1.0
+
+
+@kernel
+def saturation_hold_weight(elevation, elevation_limit, margin, elevon, elevon_spent):
+    """How much of hedge 4's hold applies, in [0, 1]: 1 with the thrust vector within ``margin`` of its limit and
+    the mean elevon at ``elevon_spent`` or beyond (the hold as first written), 0 well below either, and a linear
+    ramp over a band below each threshold (ELEVON_HOLD_BAND of elevon_spent, TVC_HOLD_BAND margins). A hold that
+    switched on at the threshold moved the alpha command by a step at one update instant that moved with the
+    decision vector, so the payload and the apogee of neighbouring decisions jumped (measured: 0.8 kg and 19 m
+    between launch-window decisions 1e-4 of the range apart; the elevon command 0.18 deg at one instant)."""
+    tvc_low = elevation_limit - margin - TVC_HOLD_BAND * margin
+    w_tvc = min(max((abs(elevation) - tvc_low) / (TVC_HOLD_BAND * margin), 0.0), 1.0) if margin > 0.0 else (
+        1.0 if abs(elevation) >= elevation_limit else 0.0)
+    band = ELEVON_HOLD_BAND * elevon_spent
+    w_el = min(max((abs(elevon) - (elevon_spent - band)) / band, 0.0), 1.0) if band > 0.0 else (
+        1.0 if abs(elevon) >= elevon_spent else 0.0)
+    return w_tvc * w_el
 
 
 @kernel
@@ -224,3 +257,13 @@ def lift_bank_limit(bank, lift, lift_slope, alpha, alpha_allowed, bank_limit):
     if available <= vertical:
         return min(abs(bank), bank_limit)
     return min(math.acos(vertical / available), bank_limit)
+
+
+@kernel
+def cutoff_fraction(altitude, climb_rate, cutoff_altitude, period):
+    """Share [0, 1] of the coming update period flown below the cut-off altitude at the current climb rate
+    (robust law 13): 1 when the crossing lies beyond the period (or the vehicle is not climbing), 0 at it."""
+    if climb_rate <= 0.0 or period <= 0.0:
+        return 1.0
+    share = (cutoff_altitude - altitude) / (climb_rate * period)
+    return min(max(share, 0.0), 1.0)

@@ -20,7 +20,7 @@ from .layout import (CONTROL_LAWS, DEG, G_BANK_ERROR_MAX, G_BANK_LIMIT, G_VERTEX
                      G_K_BANK_1, G_K_BANK_2, G_K_BETA_1, G_K_BETA_2, G_K_CHI, G_K_GAMMA, G_K_P, G_K_Q, G_K_R, G_K_V,
                      G_MAX_STEP, G_NU_GAMMA_WEIGHT, G_NU_V_CAP, G_PHI_MAX, G_PULL_UP_SPEED_MIN, G_Q_LIMIT,
                      G_Q_SCHEDULE_REF, G_RUDDER_LIMIT, G_SIZE, G_STEEPNESS, G_TARGET_INCLINATION, G_TARGET_SPEED,
-                     G_TVC_LIMIT, G_TVC_MARGIN, G_X_HALF)
+                     G_TVC_LIMIT, G_TVC_MARGIN, G_UPDATE_PERIOD, G_X_HALF)
 
 
 @dataclass(frozen=True)
@@ -62,6 +62,7 @@ class GncSettings:
     bank_limit: float = 45.0 * DEG  # [rad] largest commanded bank angle (robust law 9)
     bank_error_max: float = 1.0 * DEG  # [rad] largest bank_cmd - bank (robust law 9)
     vertex_heading_sensitivity: float = 5.5  # [rad/rad] d(chi_ref)/d(latitude) beyond which the heading law hands over (law 10)
+    update_period: float = 0.1  # [s] G&C update period = RK4 step (section 7.2.3); the cut-off of law 13 lies inside it
 
     def __post_init__(self):
         if self.control_law not in CONTROL_LAWS:
@@ -103,6 +104,7 @@ def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cuto
     g[G_ELEVON_TRIM_MAX] = s.elevon_trim_max
     g[G_BANK_LIMIT], g[G_BANK_ERROR_MAX] = s.bank_limit, s.bank_error_max
     g[G_VERTEX_GUARD] = s.vertex_heading_sensitivity
+    g[G_UPDATE_PERIOD] = s.update_period
     gamma_nodes = np.asarray(gamma_nodes, dtype=float)
     alpha_nodes = np.asarray(alpha_nodes, dtype=float)
     if gamma_nodes.shape != (N_GAMMA_NODES,) or alpha_nodes.shape != (N_ALPHA_NODES,):

@@ -46,7 +46,9 @@ def main(out, drake=False):
 
     veh = load_vehicle(DEFAULT_TABLE_DIR)
     ex = Decision.from_json(ROOT / "examples/decision_t0_0_reaches_orbit.json")
-    sc = AscentScenario()
+    # the settings of commit 326b0f8, written out, so that a change of a default does not read as a change of the
+    # integration: the thesis-ch4 masses and the thesis's along-velocity insertion (the only one then)
+    sc = AscentScenario(take_off_mass_kg=136079.0, empty_mass_kg=59968.0, insertion="thesis")
     res = {}
     def case(name, d, s):
         r = evaluate(d, s, veh, trajectory=True, log_every=1)
@@ -88,7 +90,7 @@ def main(out, drake=False):
         case(f"window_{int(row.launch_time_s)}", d, s)
     if drake:
         from ..simulation.runner import simulate
-        r = simulate(sc, ex, path="drake")
+        r = simulate(sc, ex, path="drake")  # the same explicit settings
         res["drake_example"] = fp(r)
         print("drake", r.termination_reason)
     Path(out).write_text(json.dumps(res, indent=0, sort_keys=True))

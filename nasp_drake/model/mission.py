@@ -7,7 +7,9 @@ a new object with :func:`dataclasses.replace`, it does not edit this one.
 Masses. The thesis gives two sets: take-off 136,079 kg and empty 59,968 kg (chapter 4, the vehicle
 data of section 4.2) and take-off 133,800 kg (Table 8.4) with empty 58,968 kg (Tables 5.3, 5.11,
 8.5) in the optimisation of chapter 8. They are the two named presets of :data:`MASS_PRESETS`;
-``thesis-ch4`` is the default (the vehicle's mass table spans [59968, 136079] kg).
+``thesis-ch8`` is the default of every command (the study of chapter 8 is what the toolkit reproduces); the
+vehicle's mass table (TM Fig 33) spans [59968, 136079] kg, so below 59,968 kg the c.g. and inertias are held
+at the table's end (clamped), which only the last 1,000 kg of a chapter-8 ascent can reach.
 """
 
 from __future__ import annotations
@@ -85,7 +87,9 @@ MASS_PRESETS = {
     "thesis-ch4": MassPreset("thesis-ch4", 136079.0, 59968.0, "thesis section 4.2 (vehicle data)"),
     "thesis-ch8": MassPreset("thesis-ch8", 133800.0, 58968.0, "thesis Tables 8.4 (take-off) and 8.5 / 5.11 (empty)"),
 }
-DEFAULT_MASS_PRESET = "thesis-ch4"
+#: the default of every command and of AscentScenario: the masses of the thesis's chapter-8 optimisation (its
+#: Tables 8.15-8.16, the study this toolkit reproduces); thesis-ch4 (section 4.2) on request
+DEFAULT_MASS_PRESET = "thesis-ch8"
 
 
 def mass_preset(name: str = DEFAULT_MASS_PRESET) -> MassPreset:

@@ -37,7 +37,8 @@ import math
 
 from numba import njit
 
-from ..model.environment.earth import G0, MU_EARTH, R_EARTH_MEAN
+from ..model.environment.earth import G0, J2_EARTH, MU_EARTH, R_EARTH_MEAN, R_J2_REFERENCE
+from ..model.environment.gravity import gravity_acceleration_xyz
 from ..model.orbit import KEP_SIZE, cartesian_to_kepler_kernel
 from ..model.frames import wrap_pi
 
@@ -302,3 +303,43 @@ __all__ = [
     "plane_change_propellant",
     "true_insertion_kernel",
 ]
+
+
+# ---------------------------------------------------------------- the target-altitude crossing inside the step
+
+
+@njit(cache=True)
+def target_altitude_crossing(r_I, v_I, target_radius, step, r_out, v_out, mu=MU_EARTH, j2=J2_EARTH,
+                             r_ref=R_J2_REFERENCE):
+    """The state at |r| = ``target_radius``, found back from the end of the RK4 step that crossed it.
+
+    The ascent ends at the first step end above the target altitude, up to one step (``step`` [s]) past the
+    crossing. Back from that state by tau: r(tau) = r - v tau + g tau^2 / 2, v(tau) = v - g tau (a second-order
+    Taylor step with the J2 gravity of the step's end: the vehicle coasts, its engine is cut below the target
+    altitude, and at 120 km the drag acceleration is below 1e-6 m/s^2), tau by Newton's method on
+    |r(tau)| = target_radius from tau = (|r| - target_radius) / rdot, clipped to [0, step]. Writes the crossing
+    state into r_out, v_out and returns tau [s], the time from the crossing to the step's end.
+    """
+    gx, gy, gz = gravity_acceleration_xyz(r_I[0], r_I[1], r_I[2], mu, j2, r_ref)
+    radius = math.sqrt(r_I[0] * r_I[0] + r_I[1] * r_I[1] + r_I[2] * r_I[2])
+    rdot = (r_I[0] * v_I[0] + r_I[1] * v_I[1] + r_I[2] * v_I[2]) / radius
+    tau = 0.0
+    if rdot > 0.0 and radius > target_radius:
+        tau = (radius - target_radius) / rdot
+        for _ in range(3):
+            x = r_I[0] - v_I[0] * tau + 0.5 * gx * tau * tau
+            y = r_I[1] - v_I[1] * tau + 0.5 * gy * tau * tau
+            z = r_I[2] - v_I[2] * tau + 0.5 * gz * tau * tau
+            rt = math.sqrt(x * x + y * y + z * z)
+            drdt = (x * (gx * tau - v_I[0]) + y * (gy * tau - v_I[1]) + z * (gz * tau - v_I[2])) / rt
+            if drdt == 0.0:
+                break
+            tau -= (rt - target_radius) / drdt
+        tau = min(max(tau, 0.0), step)
+    r_out[0] = r_I[0] - v_I[0] * tau + 0.5 * gx * tau * tau
+    r_out[1] = r_I[1] - v_I[1] * tau + 0.5 * gy * tau * tau
+    r_out[2] = r_I[2] - v_I[2] * tau + 0.5 * gz * tau * tau
+    v_out[0] = v_I[0] - gx * tau
+    v_out[1] = v_I[1] - gy * tau
+    v_out[2] = v_I[2] - gz * tau
+    return tau

@@ -56,7 +56,9 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
 
 
 @njit(parallel=True, cache=True)
-def _batch(x0s, gncs, params_all, dt, n_steps, veh, term, bias):
+def _batch(x0s, gncs, params_all, dts, n_steps_all, veh, terms, biases):
+    """Ascent i from x0s[i] with its own G&C vector, parameters, step, step count, termination limits and actuator
+    bias; the ascents run in parallel (numba prange), each exactly as one ascent alone."""
     n = x0s.shape[0]
     codes = np.zeros(n, dtype=np.int64)
     steps = np.zeros(n, dtype=np.int64)
@@ -65,7 +67,8 @@ def _batch(x0s, gncs, params_all, dt, n_steps, veh, term, bias):
     budgets = np.empty((n, B.B_SIZE))
     for i in prange(n):
         code, st, x, u, phase, mx, log, bud = simulate_closed_loop(
-            x0s[i], np.zeros(M.U_SIZE), dt, n_steps, 1, params_all[i], gncs[i], veh, term, n_steps + 1, bias)
+            x0s[i], np.zeros(M.U_SIZE), dts[i], n_steps_all[i], 1, params_all[i], gncs[i], veh, terms[i],
+            n_steps_all[i] + 1, biases[i])
         codes[i] = code
         steps[i] = st
         finals[i] = x
@@ -79,21 +82,38 @@ def _batch(x0s, gncs, params_all, dt, n_steps, veh, term, bias):
 BATCH_CHUNK_SIZE = 1
 
 
+def evaluate_many(cases, vehicle) -> list[AscentResult]:
+    """Many ascents, each with its own scenario, on all cores (numba prange): ``cases`` is a sequence of
+    (Decision, AscentScenario) pairs (launch times, masses, targets, perturbations and G&C settings may all
+    differ). Each result is the one :func:`evaluate` gives for its pair alone, to the bit, whatever the thread
+    count (a Monte Carlo over launch times or dispersions is one call)."""
+    cases = list(cases)
+    if not cases:
+        return []
+    for k, (decision, scenario) in enumerate(cases):
+        if not isinstance(decision, Decision) or not isinstance(scenario, AscentScenario):
+            raise TypeError(f"case {k}: expected a (Decision, AscentScenario) pair, got ({type(decision).__name__}, "
+                            f"{type(scenario).__name__})")
+    x0s = np.array([s.initial_vector(d) for d, s in cases])
+    gncs = np.array([d.gnc(s.settings) for d, s in cases])
+    params_all = np.array([vehicle.params(s.initial_conditions(d).earth_rotation_angle()) for d, s in cases])
+    dts = np.array([s.dt_s for _, s in cases], dtype=float)
+    n_steps = np.array([int(round(s.duration_s / s.dt_s)) for _, s in cases], dtype=np.int64)
+    terms = np.array([s.limits() for _, s in cases])
+    biases = np.array([np.asarray(s.actuator_bias, dtype=float) for _, s in cases])
+    with numba.parallel_chunksize(BATCH_CHUNK_SIZE):
+        codes, steps, finals, maxima, budgets = _batch(x0s, gncs, params_all, dts, n_steps, vehicle.bundle, terms,
+                                                       biases)
+    return [_result(d, s, codes[i], steps[i], finals[i], maxima[i], budget=budgets[i], x0=x0s[i])
+            for i, (d, s) in enumerate(cases)]
+
+
 def evaluate_batch(decisions, scenario: AscentScenario, vehicle, lateral=False) -> list[AscentResult]:
-    """Many ascents in parallel on all cores (numba prange); the results do not depend on the thread count.
+    """Many ascents of one scenario in parallel on all cores (:func:`evaluate_many`); the results do not depend
+    on the thread count.
 
     ``decisions``: an (N, n) array of decision vectors (decision.py layout) or a list of Decision.
     """
     if isinstance(decisions, np.ndarray) or (len(decisions) and not isinstance(decisions[0], Decision)):
         decisions = [Decision.from_vector(v, lateral=lateral) for v in np.atleast_2d(np.asarray(decisions, float))]
-    if not decisions:
-        return []
-    x0s = np.array([scenario.initial_vector(d) for d in decisions])
-    gncs = np.array([d.gnc(scenario.settings) for d in decisions])
-    params_all = np.array([vehicle.params(scenario.initial_conditions(d).earth_rotation_angle()) for d in decisions])
-    n_steps = int(round(scenario.duration_s / scenario.dt_s))
-    with numba.parallel_chunksize(BATCH_CHUNK_SIZE):
-        codes, steps, finals, maxima, budgets = _batch(x0s, gncs, params_all, scenario.dt_s, n_steps, vehicle.bundle,
-                                              scenario.limits(), np.asarray(scenario.actuator_bias, dtype=float))
-    return [_result(d, scenario, codes[i], steps[i], finals[i], maxima[i], budget=budgets[i], x0=x0s[i])
-            for i, d in enumerate(decisions)]
+    return evaluate_many([(d, scenario) for d in decisions], vehicle)

@@ -22,7 +22,9 @@ from ..model.flight_state import InitialConditions, initial_state
 from ..model.mission import MISSION
 from ..model.vehicle import model as M
 from ..outcome.objectives import AXIAL_LOAD_LIMIT_G0, FAILURE_RULES, INSERTIONS, TargetOrbit, ascent_objectives
-from ..outcome.termination import FALL_BACK_ALTITUDE_M, REASONS, termination_limits
+from ..model.environment.earth import R_EARTH_MEAN
+from ..outcome.insertion import target_altitude_crossing
+from ..outcome.termination import FALL_BACK_ALTITUDE_M, REASONS, TARGET_ALTITUDE_REACHED, termination_limits
 
 
 @dataclass(frozen=True)
@@ -62,6 +64,9 @@ class AscentScenario:
         if self.target.inclination != self.settings.target_inclination:
             raise ValueError(f"target.inclination ({self.target.inclination} rad) and settings.target_inclination "
                              f"({self.settings.target_inclination} rad) must be the same orbit; replace both")
+        if self.settings.update_period != self.dt_s:
+            raise ValueError(f"the G&C update period ({self.settings.update_period} s) is the RK4 step dt_s "
+                             f"({self.dt_s} s, section 7.2.3): replace both")
         if not 0.0 < self.empty_mass_kg < self.take_off_mass_kg:
             raise ValueError(f"masses must satisfy 0 < empty ({self.empty_mass_kg} kg) < take-off "
                              f"({self.take_off_mass_kg} kg)")
@@ -160,11 +165,13 @@ class AscentResult:
     apogee_margin_m: float = float("nan")
     #: Table 8.6 limits the run was scored against (dynamic pressure [Pa], heat flux [W/m^2], axial load [g0])
     limits: tuple = (float("nan"),) * 3
+    #: [s] when the target altitude was crossed, inside the last RK4 step (outcome.insertion.
+    #: target_altitude_crossing): the insertion and the objectives are evaluated there; nan if it was not reached
+    insertion_time_s: float = float("nan")
 
     @property
     def final_altitude_m(self) -> float:
         """Altitude of the final state above the mean sphere [m] (the environment's altitude)."""
-        from ..model.environment.earth import R_EARTH_MEAN
         return float(np.linalg.norm(self.final_state[M.X_POSITION:M.X_POSITION + 3])) - R_EARTH_MEAN
 
     def summary(self) -> dict:
@@ -228,7 +235,13 @@ def budget_of(x0, x, integrals, obj) -> dict:
 def _result(decision, scenario, code, steps, x, maxima, trajectory=None, budget=None, x0=None) -> AscentResult:
     # the Table 8.6 limits are the ones the guidance enforces (settings), so objective and guidance agree
     limits = (scenario.settings.dynamic_pressure_limit, scenario.settings.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
-    obj = ascent_objectives(x[M.X_POSITION:M.X_POSITION + 3], x[M.X_VELOCITY:M.X_VELOCITY + 3], x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
+    r, v = x[M.X_POSITION:M.X_POSITION + 3].copy(), x[M.X_VELOCITY:M.X_VELOCITY + 3].copy()
+    tau = 0.0
+    if int(code) == TARGET_ALTITUDE_REACHED:  # the insertion happens where the target altitude is crossed
+        tau = target_altitude_crossing(np.ascontiguousarray(x[M.X_POSITION:M.X_POSITION + 3]),
+                                       np.ascontiguousarray(x[M.X_VELOCITY:M.X_VELOCITY + 3]),
+                                       R_EARTH_MEAN + scenario.target.altitude, scenario.dt_s, r, v)
+    obj = ascent_objectives(r, v, x[M.X_MASS], int(code), target=scenario.target, lateral=decision.lateral,
                             take_off_mass=scenario.take_off_mass_kg, empty_mass=scenario.empty_mass_kg,
                             maxima=(float(maxima[0]), float(maxima[1]), float(maxima[2])), limits=limits,
                             rule=scenario.failure_rule, insertion=scenario.insertion)
@@ -237,7 +250,9 @@ def _result(decision, scenario, code, steps, x, maxima, trajectory=None, budget=
     return AscentResult(reason, steps * scenario.dt_s, obj.f1, obj.f2, obj.payload_mass, obj.failed, x.copy(),
                         {k: float(v) for k, v in obj.elements._asdict().items()}, float(maxima[0]), float(maxima[1]),
                         float(maxima[2]), trajectory, failure_reason=obj.failure_reason, delta_v_budget=dv,
-                        insertion=obj.insertion, **_accuracy_fields(obj), limits=tuple(map(float, limits)))
+                        insertion=obj.insertion, **_accuracy_fields(obj), limits=tuple(map(float, limits)),
+                        insertion_time_s=(steps * scenario.dt_s - float(tau)) if int(code) == TARGET_ALTITUDE_REACHED
+                        else float("nan"))
 
 
 def _accuracy_fields(obj) -> dict:
