@@ -1,6 +1,6 @@
 """Speed benchmarks on the example ascent (printed numbers, not tests).
 
-    python -m nasp_drake.benchmarks [--json] [--batch 16] [--repeats 3] [--skip-drake] [--quiet]
+    python -m nasp_drake.benchmarks [--json] [--batch 16] [--repeats 3] [--skip-drake] [--skip-cold-start] [--quiet]
 
 Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km):
 
@@ -16,6 +16,9 @@ Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km
   only the fused table lookups a step needs (5 model evaluations: 5 x 5 interval searches, 28
   aerodynamic and 2 engine lookups each, plus the G&C chain's re-evaluations and 15 derivative
   lookups) and no physics; ``fast_over_floor`` is the ratio;
+- ``cold_start_s``: the first ascent of a new process with a fresh, empty kernel cache (a child process with
+  ``NASP_DRAKE_CACHE`` set to a new temporary folder: import, vehicle, the example ascent, compiling every
+  kernel it uses), and ``warm_start_s``, the same child again on the cache the first one filled;
 - ``steps``, ``cores``, ``load_average`` (1-minute, before and after), and per-step microseconds;
   for the batch also its CPU times, ``batch_cpu_overhead`` and ``batch_cores_used`` (see below).
 
@@ -45,6 +48,8 @@ def _table(result: dict) -> str:
          f"{result['batch_one_thread_ascents_per_s']:.2f} one thread "
          f"(x{result['batch_speedup_all_cores_vs_one']:.2f}; {result['batch_cores_used']:.2f} cores used, "
          f"CPU overhead x{result['batch_cpu_overhead']:.2f})"),
+        ("first ascent, fresh kernel cache / warm", "skipped" if result["cold_start_s"] is None else
+         f"{result['cold_start_s']:.1f} s / {result['warm_start_s']:.1f} s (new process, import to result)"),
         ("450,000-ascent campaign, projected", f"{result['campaign_450k_hours_projected']:.1f} h"),
         ("cores / load average (1 min, before, after)", f"{result['cores']} / {result['load_average'][0]:.2f}, "
                                                          f"{result['load_average'][1]:.2f}"),
@@ -60,6 +65,8 @@ def main(argv=None):
                         "a minute in all; issue 11 measures --batch 64)")
     parser.add_argument("--repeats", type=int, default=3, help="repeats of the fast-path and floor timings (min; default 3)")
     parser.add_argument("--skip-drake", action="store_true", help="skip the Drake-path ascent")
+    parser.add_argument("--skip-cold-start", action="store_true", help="skip the first ascent with a fresh kernel "
+                        "cache (about a minute of compilation)")
     parser.add_argument("--tables", default=None, help="directory of the vehicle tables")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     args = parser.parse_args(argv)
@@ -71,13 +78,10 @@ def main(argv=None):
         if not args.quiet:
             print(text, file=stream, flush=True)
 
-    result = run(batch=args.batch, repeats=args.repeats, skip_drake=args.skip_drake, table_dir=args.tables, say=say)
+    result = run(batch=args.batch, repeats=args.repeats, skip_drake=args.skip_drake, table_dir=args.tables, say=say,
+                 skip_cold_start=args.skip_cold_start)
     print(json.dumps(result) if args.json else _table(result))
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
 
 
 if __name__ == "__main__":

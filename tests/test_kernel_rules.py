@@ -22,12 +22,13 @@ PACKAGE = Path(nasp_drake.__file__).resolve().parent
 
 
 def _kernel_functions():
-    """(module path, function node) of every module-level function decorated with @kernel in the package."""
+    """(module path, function node) of every module-level function decorated with @kernel or @entry_kernel."""
     out = []
     for path in sorted(PACKAGE.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in tree.body:
-            if isinstance(node, ast.FunctionDef) and any(ast.unparse(d) == "kernel" for d in node.decorator_list):
+            if isinstance(node, ast.FunctionDef) and any(ast.unparse(d) in ("kernel", "entry_kernel")
+                                                                for d in node.decorator_list):
                 out.append((path.relative_to(PACKAGE.parent), node))
     return out
 
@@ -35,7 +36,8 @@ def _kernel_functions():
 def test_the_private_numba_option_is_named_in_one_place():
     users = [str(p.relative_to(PACKAGE.parent)) for p in PACKAGE.rglob("*.py") if "_nrt" in p.read_text(encoding="utf-8")]
     assert users == ["nasp_drake/runtime/jit.py"]
-    assert jit.KERNEL_OPTIONS == {"cache": True, "_nrt": False}
+    assert jit.KERNEL_OPTIONS == {"cache": True, "_nrt": False, "forceinline": True, "no_cfunc_wrapper": True}
+    assert jit.ENTRY_KERNEL_OPTIONS == {"cache": True, "_nrt": False, "no_cfunc_wrapper": True}
 
 
 def test_hot_loop_functions_are_kernels():

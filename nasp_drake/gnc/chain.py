@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..runtime.jit import copy_into, kernel
+from ..runtime.jit import copy_into, entry_kernel, kernel
 
 from ..model.flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
                                   FS_LATITUDE, FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH,
@@ -589,7 +589,7 @@ def stage_attitude_control(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_ou
     stage_deflections_core(t, x, ev.u_a, ev.c_a, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@kernel
+@entry_kernel
 def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd):
     """The whole chain of one update instant (the fast path's call).
 

@@ -64,6 +64,69 @@ def plant_replay(states, actuators, dt, params, veh, termination_limits, work, x
     return acc
 
 
+#: the child of :func:`cold_start`: import the package, load the vehicle, fly the example once, print the times.
+#: Written for this package and for its layout before the layers (commit 326b0f8), so that the same child
+#: measures both.
+_FIRST_ASCENT_CHILD = """
+import json, time
+t0 = time.perf_counter()
+import nasp_drake
+from pathlib import Path
+try:
+    from nasp_drake.simulation.scenario import AscentScenario
+    from nasp_drake.model.vehicle.data import load_vehicle
+    from nasp_drake.gnc.decision import Decision
+except ImportError:
+    from nasp_drake.simulation.evaluate import AscentScenario
+    from nasp_drake.vehicle.data import load_vehicle
+    from nasp_drake.decision import Decision
+from nasp_drake.simulation.evaluate import evaluate
+vehicle = load_vehicle()
+decision = Decision.from_json(Path(nasp_drake.__file__).resolve().parents[1] / "examples"
+                              / "decision_t0_0_reaches_orbit.json")
+t1 = time.perf_counter()
+result = evaluate(decision, AscentScenario(), vehicle)
+t2 = time.perf_counter()
+print(json.dumps({"package": nasp_drake.__file__, "first_ascent_s": t2 - t1, "in_process_s": t2 - t0,
+                  "reason": result.termination_reason, "final_state": [float(v).hex() for v in result.final_state]}))
+"""
+
+
+def cold_start(cache_root=None) -> dict:
+    """The first ascent of a new process with a fresh, empty kernel cache: a child process with
+    ``NASP_DRAKE_CACHE`` pointing at a new temporary folder (``NUMBA_CACHE_DIR`` unset) imports the package,
+    loads the vehicle and flies the example once; then the same child again on the now filled cache.
+
+    ``cold_start_s``: the child's wall time, interpreter start to the end of the first ascent (what a newcomer
+    waits for before the first result); ``warm_start_s``: the same with the cache of the first child;
+    ``*_first_ascent_s``: the ascent call alone (compilation or cache loading and the flight)."""
+    import json
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+
+    from ..runtime.kernel_cache import CACHE_ENV
+
+    folder = tempfile.mkdtemp(prefix="nasp_drake_cold_", dir=cache_root)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env[CACHE_ENV] = folder
+    out = {}
+    try:
+        for key in ("cold", "warm"):
+            t = time.perf_counter()
+            done = subprocess.run([sys.executable, "-c", _FIRST_ASCENT_CHILD], env=env, capture_output=True, text=True,
+                                  check=True)
+            out[f"{key}_start_s"] = time.perf_counter() - t
+            child = json.loads(done.stdout.strip().splitlines()[-1])
+            out[f"{key}_start_first_ascent_s"] = child["first_ascent_s"]
+            out[f"{key}_start_reason"] = child["reason"]
+        out["cold_start_load_average"] = os.getloadavg()[0]
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    return out
+
+
 def _example_decision():
     from pathlib import Path
 
@@ -83,7 +146,7 @@ def _jittered(decision, n, seed=7):
     return out
 
 
-def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dict:
+def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print, skip_cold_start=False) -> dict:
     import numba
 
     from ..simulation.builders import build_ascent_diagram
@@ -221,5 +284,11 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print) -> dic
     out["batch_mean_steps"] = float(np.mean([r.time_s / scenario.dt_s for r in results]))
     say(f"  {t_one:.2f} s on 1 thread: all cores / one = {out['batch_speedup_all_cores_vs_one']:.2f}")
     out["campaign_450k_hours_projected"] = 450_000 / out["batch_ascents_per_s"] / 3600.0
+    if skip_cold_start:
+        out["cold_start_s"] = None
+    else:
+        say("first ascent of a new process with a fresh, empty kernel cache (compiles every kernel it uses) ...")
+        out.update(cold_start())
+        say(f"  cold start {out['cold_start_s']:.1f} s (warm cache: {out['warm_start_s']:.1f} s)")
     out["load_average"] = [load_before, os.getloadavg()[0]]
     return out

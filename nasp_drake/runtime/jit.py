@@ -23,15 +23,32 @@ compiled with the runtime), so they outlive the call. Kernels that allocate (scr
 the simulators' set-up, array-returning conveniences) keep ``@njit(cache=True)``.
 
 ``_nrt`` is numba's own (underscore) option of the CPU target; its name is kept in this one place.
+
+Calling convention (issue 27). numba passes a named tuple of arrays to a function it does not inline
+member by member: the 18-array vehicle bundle is about 160 machine words, the table point, the scratch
+bundles as many again, and every call of a kernel that takes them stores them all to the stack (in the
+``plant_step`` call tree: about 5,300 stack moves against 1,400 floating-point instructions). A
+:data:`kernel` is therefore compiled with ``forceinline`` (numba's option for LLVM's ``alwaysinline``):
+LLVM inlines it into its callers, so the arrays a call reads are those of the caller and nothing is
+copied. This is LLVM-level inlining of the lowered function, not numba's ``inline="always"`` (which
+re-types and re-lowers the callee at every call site and tripled the first run's compile time).
+
+An :data:`entry_kernel` (same rules) is compiled as a function of its own: the loops and the
+once-per-step stages (``plant_step``, ``gnc_update``) whose one call per step costs nothing next to
+their bodies, and which would otherwise be optimised again inside every caller.
 """
 
 from numba import njit
 
 #: njit options of the hot kernels (see the module docstring)
-KERNEL_OPTIONS = {"cache": True, "_nrt": False}
+KERNEL_OPTIONS = {"cache": True, "_nrt": False, "forceinline": True, "no_cfunc_wrapper": True}
+#: njit options of the kernels compiled as functions of their own (entry points, once-per-step stages)
+ENTRY_KERNEL_OPTIONS = {"cache": True, "_nrt": False, "no_cfunc_wrapper": True}
 
 #: decorator: ``@kernel`` on a module-level function that allocates nothing and returns no array
 kernel = njit(**KERNEL_OPTIONS)
+#: decorator: ``@entry_kernel``, the same rules, not inlined into its callers
+entry_kernel = njit(**ENTRY_KERNEL_OPTIONS)
 
 
 @kernel

@@ -20,8 +20,9 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import overload
 
-from ..runtime.jit import copy_into, copy_into_row, kernel
+from ..runtime.jit import copy_into, copy_into_row, entry_kernel, kernel
 
 from ..model import budget as B
 from ..gnc import layout as C
@@ -110,7 +111,7 @@ def rk4_step(x, u, dt, params, veh, work, x_new, budget):
     rk4_combine(budget, kb[0], kb[1], kb[2], kb[3], dt, budget)  # elementwise: in place is safe
 
 
-@kernel
+@entry_kernel
 def plant_step(x, u, t_new, dt, params, veh, work, x_new, env, point, loads, budget, termination_limits):
     """One step of the plant: RK4 with the actuators u held (x advanced in place, the delta-V budget with it), then
     the post-step evaluation at the new state (environment and loads into env/loads, the table point located)
@@ -136,7 +137,7 @@ def propagate_open_loop(x0, u, dt, n_steps, params, veh, termination_limits, log
     return code, steps, x, log[:k_log]
 
 
-@kernel
+@entry_kernel
 def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_every, scratch, record):
     """The loop of :func:`propagate_open_loop` (x advanced in place, ``record.log`` written; ``scratch`` a
     LoopScratch, of which the open loop uses the step's and the evaluation's arrays); (code, steps, log rows)."""
@@ -161,7 +162,6 @@ def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_eve
     return code, steps, k_log
 
 
-@njit(cache=True)
 def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
                          actuator_bias):
     """Closed-loop ascent: at each update instant the G&C chain (gnc.chain.gnc_update), then RK4 steps.
@@ -175,8 +175,27 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     evaluation of the next G&C instant, which then only adds the flight state.
 
     This function allocates the run's arrays (state, commands, log, scratch); the steps run in
-    :func:`closed_loop_steps`, compiled without reference counting (nasp_drake.runtime.jit).
+    :func:`closed_loop_steps`, compiled without reference counting (nasp_drake.runtime.jit). Called from
+    Python it allocates with numpy and calls the compiled loop directly; called from a compiled function
+    (the batch) it is the compiled :func:`_simulate_closed_loop_jit` (the same allocations and the same
+    loop), so that a single ascent does not compile, and optimise again, a copy of the whole loop.
     """
+    x = np.array(x0, dtype=np.float64)
+    u = np.array(u0, dtype=np.float64)
+    log = np.empty((n_steps // log_every + 2, LOG_SIZE))
+    maxima = np.zeros(MAX_SIZE)
+    budget = np.zeros(B.B_SIZE)
+    scratch = LoopScratch(u + actuator_bias, np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
+                          np.zeros(C.C_SIZE))
+    code, steps, phase, k_log = closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh,
+                                                  termination_limits, log_every, actuator_bias, scratch,
+                                                  LoopRecord(log, maxima, budget))
+    return code, steps, x, u, phase, maxima, log[:k_log], budget
+
+
+def _simulate_closed_loop_jit(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
+                              actuator_bias):
+    """:func:`simulate_closed_loop` for compiled callers (its overload)."""
     x = x0.copy()
     u = u0.copy()
     log = np.empty((n_steps // log_every + 2, LOG_SIZE))
@@ -190,7 +209,13 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     return code, steps, x, u, phase, maxima, log[:k_log], budget
 
 
-@kernel
+@overload(simulate_closed_loop, jit_options={"cache": True})
+def _simulate_closed_loop_overload(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits,
+                                   log_every, actuator_bias):
+    return _simulate_closed_loop_jit
+
+
+@entry_kernel
 def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
                       actuator_bias, scratch, record):
     """The loop of :func:`simulate_closed_loop`: x and u advance in place, ``record`` (a LoopRecord) is written,

@@ -15,7 +15,7 @@ import math
 
 from numba.extending import register_jitable
 
-from ...runtime.jit import kernel
+from ...runtime.jit import entry_kernel, kernel
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
@@ -71,7 +71,7 @@ def quaternion_matrix(q0, q1, q2, q3):
             2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-@kernel
+@entry_kernel
 def aero_point_loads(state, actuators, env, params, veh, point, out):
     """First half of :func:`vehicle_loads`: air data, mass properties, located table point, partial sums.
 
@@ -121,7 +121,7 @@ def aero_point_loads(state, actuators, env, params, veh, point, out):
     out[L_IZZ] = izz
 
 
-@kernel
+@entry_kernel
 def engine_canard_loads(state, actuators, params, veh, point, out):
     """Second half of :func:`vehicle_loads`: canard terms, forces and moments, thrust, RCS, axial load.
 
