@@ -115,12 +115,15 @@ def cold_start(cache_root=None) -> dict:
     try:
         for key in ("cold", "warm"):
             t = time.perf_counter()
+            # cwd: the cache folder, so that the child imports the package of PYTHONPATH / the environment,
+            # not one in the caller's working directory (``python -c`` puts the working directory first)
             done = subprocess.run([sys.executable, "-c", _FIRST_ASCENT_CHILD], env=env, capture_output=True, text=True,
-                                  check=True)
+                                  check=True, cwd=folder)
             out[f"{key}_start_s"] = time.perf_counter() - t
             child = json.loads(done.stdout.strip().splitlines()[-1])
             out[f"{key}_start_first_ascent_s"] = child["first_ascent_s"]
             out[f"{key}_start_reason"] = child["reason"]
+        out["cold_start_package"] = child["package"]
         out["cold_start_load_average"] = os.getloadavg()[0]
     finally:
         shutil.rmtree(folder, ignore_errors=True)
