@@ -97,22 +97,22 @@ def test_helpers_of_eqs_5_22_5_23():
 
 
 def test_fuel_objective_limits_and_masses():
-    # defaults of section 4.2 (explicit arguments: one compiled signature for the whole file)
-    assert (J.TAKE_OFF_MASS, J.EMPTY_MASS) == (136079.0, 59968.0)
+    # defaults: the chapter-8 masses (Tables 8.4, 5.11; explicit arguments: one compiled signature for the file)
+    assert (J.TAKE_OFF_MASS, J.EMPTY_MASS) == (133800.0, 58968.0)
     full = (J.TAKE_OFF_MASS, J.EMPTY_MASS)
-    assert J.fuel_objective(136079.0, *full) == 0.0
-    assert J.fuel_objective(59968.0, *full) == 1.0
-    assert J.fuel_objective(0.5 * (136079.0 + 59968.0), *full) == pytest.approx(0.5)
-    # the thesis's alternative masses (Table 8.4, Table 5.11) as arguments
-    assert J.fuel_objective(133800.0, 133800.0, 58968.0) == 0.0
-    assert J.fuel_objective(58968.0, 133800.0, 58968.0) == 1.0
+    assert J.fuel_objective(133800.0, *full) == 0.0
+    assert J.fuel_objective(58968.0, *full) == 1.0
+    assert J.fuel_objective(0.5 * (133800.0 + 58968.0), *full) == pytest.approx(0.5)
+    # the thesis's alternative masses (section 4.2) as arguments
+    assert J.fuel_objective(136079.0, 136079.0, 59968.0) == 0.0
+    assert J.fuel_objective(59968.0, 136079.0, 59968.0) == 1.0
 
 
 def test_payload_eq_8_2_is_the_propellant_left():
     full = (J.TAKE_OFF_MASS, J.EMPTY_MASS)
-    assert J.payload_mass(0.0, *full) == pytest.approx(136079.0 - 59968.0)
+    assert J.payload_mass(0.0, *full) == pytest.approx(133800.0 - 58968.0)
     assert J.payload_mass(1.0, *full) == 0.0
-    m_final = 65074.0  # 5106 kg payload, the nominal launch of Table 8.15
+    m_final = 64074.0  # 5106 kg payload, the nominal launch of Table 8.15
     assert J.payload_mass(J.fuel_objective(m_final, *full), *full) == pytest.approx(5106.0, abs=1e-9)
 
 
@@ -170,8 +170,8 @@ def test_ascent_objectives_at_the_target_orbit():
     result = J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED)
     assert result.circularisation is not None and abs(result.circularisation.delta_v) < 1e-6
     assert result.f2 == pytest.approx(0.0, abs=1e-9)
-    assert result.f1 == pytest.approx((136079.0 - 70000.0) / (136079.0 - 59968.0), rel=1e-12)
-    assert result.payload_mass == pytest.approx(70000.0 - 59968.0, rel=1e-9)
+    assert result.f1 == pytest.approx((133800.0 - 70000.0) / (133800.0 - 58968.0), rel=1e-12)
+    assert result.payload_mass == pytest.approx(70000.0 - 58968.0, rel=1e-9)
     assert not result.failed
     longitudinal = J.ascent_objectives(r, v, 70000.0, T.TARGET_ALTITUDE_REACHED, lateral=False)
     assert longitudinal.f2 == pytest.approx(0.0, abs=1e-9)

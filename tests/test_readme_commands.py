@@ -114,7 +114,7 @@ def test_orbit_example_reaches_orbit_with_the_readme_payload_fast_path(tmp_path)
     assert summary["termination_reason"] == "target_altitude_reached"
     assert summary["objectives"]["payload_kg"] == pytest.approx(_readme_payload_kg(), abs=1.0)
     assert summary["maxima"]["dynamic_pressure_pa"] <= 95e3 * 1.02 and summary["maxima"]["heat_flux_wm2"] <= 8e6 * 1.02
-    assert run["path"] == "fast" and run["mass_preset"]["name"] == "thesis-ch4"
+    assert run["path"] == "fast" and run["mass_preset"]["name"] == "thesis-ch8"
 
 
 @pytest.mark.parametrize("command,name", [(NOMINAL, "nominal"), (LATERAL, "lat")])

@@ -200,20 +200,3 @@ def test_bank_limited_to_what_the_lift_margin_can_carry():
     assert lift_bank_limit(10 * DEG, 1.0e6, 1.0e7, 2 * DEG, 2 * DEG, 45 * DEG) == pytest.approx(10 * DEG)
     # no positive vertical lift: only the fixed limit
     assert lift_bank_limit(0.0, -1.0e5, 1.0e7, -1 * DEG, 10 * DEG, 45 * DEG) == 45 * DEG
-
-
-def test_the_saturation_hold_engages_over_a_band_so_the_command_is_continuous():
-    from nasp_drake.gnc.robust import ELEVON_HOLD_BAND, saturation_hold_weight
-
-    lim, margin, spent = 25 * DEG, 0.5 * DEG, 12 * DEG
-    assert saturation_hold_weight(25 * DEG, lim, margin, -12 * DEG, spent) == 1.0
-    assert saturation_hold_weight(25 * DEG, lim, margin, -12 * DEG * (1 - ELEVON_HOLD_BAND), spent) == 0.0
-    assert saturation_hold_weight(25 * DEG, lim, margin, -12 * DEG * (1 - ELEVON_HOLD_BAND / 2), spent) == \
-        pytest.approx(0.5)
-    assert saturation_hold_weight(24.0 * DEG, lim, margin, -15 * DEG, spent) == pytest.approx(0.0, abs=1e-12)  # 2 margins off
-    assert saturation_hold_weight(24.25 * DEG, lim, margin, -15 * DEG, spent) == pytest.approx(0.5)
-    # the held command moves continuously with the elevon deflection through the band
-    cmds = [saturation_hedged_alpha(2 * DEG, 3 * DEG, 25 * DEG, lim, margin, 1.0, -e * DEG, spent)
-            for e in np.linspace(10.6, 12.2, 161)]
-    assert max(abs(b - a) for a, b in zip(cmds, cmds[1:])) < 0.01 * DEG
-    assert cmds[0] == 3 * DEG and cmds[-1] == 2 * DEG

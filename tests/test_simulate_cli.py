@@ -73,8 +73,9 @@ def test_cli_writes_trajectory_summary_and_run(tmp_path, tables, scenario, durat
     run = json.loads((out / "run.json").read_text())
     assert run["scenario_name"] == scenario and run["versions"]["drake"] and run["versions"]["numba"]
     assert run["path"] == ("fast" if "fast" in extra else "drake")
-    assert run["mass_preset"] == {"name": "thesis-ch4", "take_off_mass_kg": 136079.0, "empty_mass_kg": 59968.0,
-                                  "source": MASS_PRESETS["thesis-ch4"].source}
+    # the default masses are the chapter-8 ones, as every command's
+    assert run["mass_preset"] == {"name": "thesis-ch8", "take_off_mass_kg": 133800.0, "empty_mass_kg": 58968.0,
+                                  "source": MASS_PRESETS["thesis-ch8"].source}
     assert run["mission"]["target"]["altitude_m"] == 120e3
     assert summary["maxima"]["dynamic_pressure_pa"] == pytest.approx(df["dynamic_pressure_pa"].max(), rel=0.05)
     if ascent:
@@ -82,7 +83,7 @@ def test_cli_writes_trajectory_summary_and_run(tmp_path, tables, scenario, durat
         # a run stopped by the time limit below 120 km is failed under the default (strict) rule: the
         # eq 5.14 penalty f1 = f2 = 1 and no payload, so it can never look good to the optimiser
         assert obj["failed"] and obj["f1"] == 1.0 and obj["f2"] == 1.0 and obj["payload_kg"] == 0.0
-        assert df["mass_kg"].iloc[0] == 136079.0 and df["mass_kg"].iloc[-1] < 136079.0  # the engine burns
+        assert df["mass_kg"].iloc[0] == 133800.0 and df["mass_kg"].iloc[-1] < 133800.0  # the engine burns
         assert run["decision"]["lateral"] == (scenario == "lateral")
     if scenario == "lateral":
         assert run["decision"]["delta_i0_deg"] == 10.0 and run["scenario"]["launch_time_s"] == 3600.0
@@ -90,7 +91,7 @@ def test_cli_writes_trajectory_summary_and_run(tmp_path, tables, scenario, durat
     if scenario == "coast":
         assert df["altitude_m"].iloc[0] == pytest.approx(400e3, abs=1.0)
         assert df["inclination_deg"].iloc[-1] == pytest.approx(45.0, abs=0.01)
-        assert df["mass_kg"].iloc[0] == 59968.0
+        assert df["mass_kg"].iloc[0] == 58968.0
 
 
 def test_both_paths_give_the_same_files(tmp_path, tables):

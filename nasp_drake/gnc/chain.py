@@ -446,8 +446,7 @@ def robust_alpha_command(phase, alpha_cmd, loads, u_in, params, gnc, veh, point)
 def _saturation_hedge(alpha, cmd, loads, u_in, params, gnc, veh, point):
     """Robust law 4 (robust.saturation_hedged_alpha) on the instant's loads; ``point`` at (Mach, alpha)."""
     eps = u_in[M.U_THRUST_ELEVATION]
-    if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) > gnc[C.G_TVC_LIMIT] - (1.0 + RB.TVC_HOLD_BAND) * gnc[
-            C.G_TVC_MARGIN]:  # within the hold's band (robust.saturation_hold_weight)
+    if loads[M.L_MACH] > gnc[C.G_CANARD_MACH] and abs(eps) >= gnc[C.G_TVC_LIMIT] - gnc[C.G_TVC_MARGIN]:
         da = 0.25 * C.DEG
         slope = RB.natural_pitch_moment_slope(
             V.basic_value_at_alpha(veh, point, V.BASIC_CM, alpha + da),

@@ -28,9 +28,10 @@ exists, from the failure mechanisms measured on the thesis laws (docs/control_ro
    at its limit the pitch moment is no longer trimmed; moving alpha further in the direction that
    grows the untrimmed moment loses the vehicle (thesis Fig 9.29). The alpha command is then held
    at the current alpha in that direction (anti-windup of the outer loop), and released as soon as
-   the thrust vector leaves the limit, or the elevons regain authority. The hold engages over a band
-   below each threshold (:func:`saturation_hold_weight`), not at once, so that the ascent moves
-   continuously with the decision vector.
+   the thrust vector leaves the limit, or the elevons regain authority. (Its switch at the threshold is
+   what still moves the payload of neighbouring decisions by steps of about 2 kg; a hold blended over a
+   band below the threshold removed them on some lines but lost a launch-window ascent that the switch
+   keeps: a smooth hold needs its own design and test campaign.)
 5. **Neutral surfaces in the coast** (:func:`neutral_surface`). The thesis commands only the RCS after
    the cut-off and leaves the elevons and rudder at their last deflection (seen: -9 deg); an ascent
    that falls back meets the rising q with that deflection and ends on an alpha limit instead of on
@@ -139,37 +140,13 @@ def saturation_hedged_alpha(alpha, alpha_cmd, elevation, elevation_limit, margin
     the first thrust-vector saturation would cancel the pull-up (seen: alpha 1.3 instead of 3.4 deg,
     the ascent falls back from 100 km).
     """
-    weight = saturation_hold_weight(elevation, elevation_limit, margin, elevon, elevon_spent)
-    if weight <= 0.0:
+    if abs(elevation) < elevation_limit - margin or abs(elevon) < elevon_spent:
         return alpha_cmd
     step = alpha_cmd - alpha
     lacking = 1.0 if elevation > 0.0 else -1.0  # +1: nose-up moment in excess
     if step * dcm_dalpha_sign * lacking > 0.0:
-        return alpha if weight >= 1.0 else alpha_cmd - weight * step
+        return alpha
     return alpha_cmd
-
-
-#: width of the band below each threshold of hedge 4 over which its hold engages, as a share of the elevon limit's
-#: threshold (elevons) and in units of the thrust-vector margin (thrust vector); see :func:`saturation_hold_weight`
-ELEVON_HOLD_BAND = 0.1
-TVC_HOLD_BAND = 1.0
-
-
-@kernel
-def saturation_hold_weight(elevation, elevation_limit, margin, elevon, elevon_spent):
-    """How much of hedge 4's hold applies, in [0, 1]: 1 with the thrust vector within ``margin`` of its limit and
-    the mean elevon at ``elevon_spent`` or beyond (the hold as first written), 0 well below either, and a linear
-    ramp over a band below each threshold (ELEVON_HOLD_BAND of elevon_spent, TVC_HOLD_BAND margins). A hold that
-    switched on at the threshold moved the alpha command by a step at one update instant that moved with the
-    decision vector, so the payload and the apogee of neighbouring decisions jumped (measured: 0.8 kg and 19 m
-    between launch-window decisions 1e-4 of the range apart; the elevon command 0.18 deg at one instant)."""
-    tvc_low = elevation_limit - margin - TVC_HOLD_BAND * margin
-    w_tvc = min(max((abs(elevation) - tvc_low) / (TVC_HOLD_BAND * margin), 0.0), 1.0) if margin > 0.0 else (
-        1.0 if abs(elevation) >= elevation_limit else 0.0)
-    band = ELEVON_HOLD_BAND * elevon_spent
-    w_el = min(max((abs(elevon) - (elevon_spent - band)) / band, 0.0), 1.0) if band > 0.0 else (
-        1.0 if abs(elevon) >= elevon_spent else 0.0)
-    return w_tvc * w_el
 
 
 @kernel

@@ -1,7 +1,7 @@
 """Bit-identity fingerprints of the fast and Drake paths on fixed cases (for changes that must not move a bit).
 
     python -m nasp_drake.measure.fingerprints OUT.json [--drake]     # fly the cases (about 2 minutes warm)
-    python -m nasp_drake.measure.fingerprints --compare A.json B.json  # exit 1 and the names if any differ
+    python -m nasp_drake.measure.fingerprints --compare A.json B.json  # the cases flown or scored differently
 
 Run from a source checkout (it reads examples/ and results/launch_window/). Cases: the example ascent (both mass
 presets), lateral decisions at t0 = -1 h and +1 h, elevon (0.5 deg) and thrust-vector (1 deg) biases, the
@@ -97,17 +97,26 @@ def main(out, drake=False):
     print(len(res), "cases", flush=True)
 
 
-def compare(a, b) -> list:
-    """Names of the cases whose fingerprints differ between two files (a case missing in one counts)."""
+#: what each case records of its integration (the ascent as flown) and of its scoring (objectives at the end)
+INTEGRATION_FIELDS = ("reason", "steps", "final", "maxima", "traj_sha")
+OBJECTIVE_FIELDS = ("f1", "f2", "payload")
+
+
+def compare(a, b, fields=INTEGRATION_FIELDS + OBJECTIVE_FIELDS) -> list:
+    """Names of the cases whose ``fields`` differ between two files (a case missing in one counts)."""
     x, y = json.loads(Path(a).read_text()), json.loads(Path(b).read_text())
-    return sorted(k for k in set(x) | set(y) if x.get(k) != y.get(k))
+    return sorted(k for k in set(x) | set(y)
+                  if k not in x or k not in y or any(x[k].get(f) != y[k].get(f) for f in fields))
 
 
 if __name__ == "__main__":
     if len(sys.argv) == 4 and sys.argv[1] == "--compare":
-        differ = compare(sys.argv[2], sys.argv[3])
-        print(f"{len(differ)} case(s) differ" + (": " + ", ".join(differ) if differ else ""))
-        sys.exit(1 if differ else 0)
+        flown = compare(sys.argv[2], sys.argv[3], INTEGRATION_FIELDS)
+        scored = compare(sys.argv[2], sys.argv[3], OBJECTIVE_FIELDS)
+        print(f"{len(flown)} case(s) flown differently (final state, steps, maxima or any step of the trajectory)"
+              + (": " + ", ".join(flown) if flown else ""))
+        print(f"{len(scored)} case(s) scored differently (f1, f2 or payload)" + (": " + ", ".join(scored) if scored else ""))
+        sys.exit(1 if flown or scored else 0)
     if len(sys.argv) < 2 or sys.argv[1].startswith("-") and sys.argv[1] != "--drake":
         sys.exit(__doc__)
     main(sys.argv[1], "--drake" in sys.argv)

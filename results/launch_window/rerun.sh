@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../.."
 RUN_DIR=${1:-runs/launch_window}
 HERE=results/launch_window
 python -m nasp_drake.optimize --config "$HERE/campaign.toml" --out "$RUN_DIR" --overwrite
-python -m nasp_drake.refine "$RUN_DIR" --sobol 96 --local 2 --local-iterations 3 --box thesis --accuracy 0.02
+python -m nasp_drake.refine "$RUN_DIR" --sobol 96 --local 2 --local-iterations 3 --box thesis --node-tolerance-deg 0.25 --inclination-tolerance-deg 0.1
 python -m nasp_drake.report "$RUN_DIR" --out "$HERE/report"
 for run in "$RUN_DIR"/t0_*s/seed_*; do
   dest="$HERE/runs/$(basename "$(dirname "$run")")/$(basename "$run")"
