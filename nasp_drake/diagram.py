@@ -18,6 +18,24 @@ from pathlib import Path
 import numpy as np
 
 
+def stable_graphviz(text: str) -> str:
+    """Drake's Graphviz text with the same bytes on every run: system ids numbered in order of first appearance
+    (Drake's count the systems the process made before) and the edges sorted (Drake lists them in hash order)."""
+    import re
+
+    ids = {}
+
+    def renumber(match):
+        return match.group(1) + str(ids.setdefault(match.group(2), len(ids)))
+
+    text = re.sub(r"(\bs|cluster|digraph _)(\d+)", renumber, text)
+    lines = text.split("\n")
+    edges = [k for k, line in enumerate(lines) if " -> " in line]
+    for k, line in zip(edges, sorted(lines[k] for k in edges)):
+        lines[k] = line
+    return "\n".join(lines)
+
+
 def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
     """Write the .dot (and .svg where possible) files; returns the paths written.
 
@@ -40,7 +58,7 @@ def export(out_dir: Path, table_dir=None, max_depth=1) -> list[Path]:
     dot = shutil.which("dot")
     for name, diagram in diagrams.items():
         path = out_dir / f"{name}.dot"
-        path.write_text(diagram.GetGraphvizString(max_depth=max_depth))
+        path.write_text(stable_graphviz(diagram.GetGraphvizString(max_depth=max_depth)))
         written.append(path)
         if dot:
             svg = out_dir / f"{name}.svg"

@@ -124,6 +124,9 @@ def main(argv=None):
     parser, args = _parse(argv)
     try:
         config, resume = config_from_args(parser, args)
+        for flag, value in (("--chunk-size", args.chunk_size), ("--concurrent-runs", args.concurrent_runs)):
+            if value is not None and args.scheduler is None:
+                raise OptimizeError(f"{flag} applies to a Dask cluster: give --scheduler too (or drop {flag})")
         prepare_out(config, resume, args.overwrite)
         lock = CampaignLock(config.out).__enter__()
     except OptimizeError as exc:

@@ -39,10 +39,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 from pathlib import Path
 
-from .campaign.refine import RefineError, refine_run
+from .campaign.refine import RefineError, RefineInterrupted, refine_run
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.refine", description=__doc__.split("\n\n")[0])
@@ -85,6 +86,27 @@ def main(argv=None) -> int:
     runs = [path] if (path / "checkpoint.pkl").exists() else sorted(p.parent for p in path.glob("t0_*s/seed_*/checkpoint.pkl"))
     if not runs:
         parser.exit(2, f"error: {path} holds no run (no checkpoint.pkl)\n")
+    from .campaign import refine as refine_module
+
+    def on_sigint(signum, frame):
+        if refine_module.INTERRUPTED:  # a second Ctrl-C: stop at once
+            raise KeyboardInterrupt
+        refine_module.INTERRUPTED = True
+        print("\nstopping after the ascents in flight (Ctrl-C again to stop at once) ...", file=sys.stderr, flush=True)
+
+    refine_module.INTERRUPTED = False
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        return _refine_all(runs, args, tolerances)
+    except RefineInterrupted as exc:
+        print(str(exc), file=sys.stderr, flush=True)
+        return 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        refine_module.INTERRUPTED = False
+
+
+def _refine_all(runs, args, tolerances) -> int:
     for run in runs:
         try:
             out = refine_run(run, args.sobol, args.local, args.local_iterations, args.box, args.seed, args.quiet,
@@ -92,14 +114,10 @@ def main(argv=None) -> int:
         except RefineError as exc:
             print(f"error: {exc}", file=sys.stderr)
             continue
-        if not args.quiet:
-            print(f"{run}: best payload {out['best_payload_before_kg']:.0f} -> {out['best_payload_after_kg']:.0f} kg, "
-                  f"front {out['front_size']} points")
+        # the result, also under --quiet (which silences progress only)
+        print(f"{run}: best payload {out['best_payload_before_kg']:.0f} -> {out['best_payload_after_kg']:.0f} kg, "
+              f"front {out['front_size']} points")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
 
 
 if __name__ == "__main__":

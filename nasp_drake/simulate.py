@@ -44,6 +44,8 @@ STATE_NAMES = ("x_m", "y_m", "z_m", "vx_ms", "vy_ms", "vz_ms", "qw", "qx", "qy",
 KEPLER_NAMES = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_rad", "arg_pericentre_rad",
                 "true_anomaly_rad", "mean_anomaly_rad")
 DEFAULT_DURATION_S = {"coast": 1000.0, "open-loop": 120.0}  # ascents: Table 5.11's limit (mission)
+#: longest plant check [s]: a day
+MAX_PLANT_CHECK_S = 86400.0
 
 
 def _final(state) -> dict:
@@ -286,6 +288,11 @@ def run(args, argv) -> tuple:
         raise ValueError("--individual picks an individual of a run: give --from-run RUN_DIR")
     else:
         duration = args.duration or DEFAULT_DURATION_S.get(args.scenario, MISSION.limits.duration_max_s)
+        longest = MISSION.limits.duration_max_s if args.scenario in ASCENTS else MAX_PLANT_CHECK_S
+        if duration > longest:
+            raise ValueError(f"--duration must be at most {longest:g} s for the {args.scenario} scenario "
+                             + ("(the time limit of thesis Table 5.11)" if args.scenario in ASCENTS else
+                                "(a day of coasting)") + f", got {duration:g}")
     n_steps = int(round(duration / args.dt))
     if from_run is not None:
         pass
@@ -325,6 +332,8 @@ def run(args, argv) -> tuple:
             trajectory, summary = result.log, plant_check_summary(result)
     finally:
         if bar is not None:
+            bar.total = bar.n  # the run ended (termination, Table 5.11) before the time limit: the bar ends with it
+            bar.refresh()
             bar.close()
     from .model.vehicle.tables import default_table_dir
     record = {"scenario_name": args.scenario, "path": args.path, "scenario": runner.scenario_record(scenario),

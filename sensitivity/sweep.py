@@ -264,6 +264,9 @@ def main(argv=None):
             raise ValueError("give exactly one of --param NAME (one at a time) or --monte-carlo N")
         if args.workers is not None and args.workers < 1:
             raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        if args.scheduler is not None:
+            from nasp_drake.runtime.executor import check_scheduler
+            check_scheduler(args.scheduler)
         if not (math.isfinite(args.duration) and 0.0 < args.duration <= 4000.0):
             raise ValueError(f"--duration must be in (0, 4000] s (thesis Table 5.11), got {args.duration}")
         if not 0 <= args.seed < 2 ** 63:
@@ -367,7 +370,11 @@ def main(argv=None):
     # a kill (SIGTERM) unwinds like Ctrl-C, so the executor stops its worker processes
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        rows, errors = run_cases(cases, out, make_executor(args.scheduler, args.workers), quiet=args.quiet)
+        try:
+            executor = make_executor(args.scheduler, args.workers)
+        except (ValueError, OSError, TimeoutError) as exc:
+            parser.exit(2, f"error: --scheduler {args.scheduler}: cannot start or reach it: {exc}\n")
+        rows, errors = run_cases(cases, out, executor, quiet=args.quiet)
     except KeyboardInterrupt:
         print(f"interrupted: the finished runs are kept in {out / 'results.jsonl'}; the same command flies the rest",
               file=sys.stderr, flush=True)

@@ -92,3 +92,12 @@ def test_cli_rejects_a_missing_tables_folder_and_an_out_that_is_a_file(tmp_path,
     taken.write_text("x")
     assert "exists and is not a folder" in _error_line(capsys, "--out", taken)
     assert "cannot create the folder" in _error_line(capsys, "--out", taken / "sub")
+
+
+def test_the_exported_graph_has_the_same_bytes_on_every_run():
+    from nasp_drake.diagram import stable_graphviz
+
+    first = "digraph _10 {\nsubgraph cluster10diagram {\ns1 [label=a]\ns9 [label=b]\ns1:y0:e -> s9:u0:w\ns9:y0:e -> s1:u0:w\n}"
+    later = "digraph _22 {\nsubgraph cluster22diagram {\ns13 [label=a]\ns21 [label=b]\ns21:y0:e -> s13:u0:w\ns13:y0:e -> s21:u0:w\n}"
+    assert stable_graphviz(first) == stable_graphviz(later)
+    assert "digraph _0 {" in stable_graphviz(first) and "cluster0diagram" in stable_graphviz(first)

@@ -65,10 +65,19 @@ def test_wheel_lists_every_module_and_table_and_runs_from_another_folder(tmp_pat
     assert len(tables) >= len(TABLE_AXES) + len(OTHER_TABLE_FILES) and tables - names == set()
     assert "nasp_drake/data/us76_upper.npz" in names
     assert not any("digitize" in n for n in names)  # the table tools stay in the repository
-    # install it (its dependencies from this interpreter) and run simulate from an unrelated folder
+    # install it (its dependencies from this interpreter) and run simulate from an unrelated folder. The new venv
+    # sees this interpreter's packages through a .pth line, not --system-site-packages: run from a venv (as the
+    # README's set-up makes one), the latter would give the base interpreter's packages, without numba. A path
+    # added by a .pth line has its own .pth files ignored, so the editable install of this checkout stays out.
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     python = venv / "bin" / "python"
+    import site
+    import sysconfig
+    own = subprocess.run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                         capture_output=True, text=True, check=True).stdout.strip()
+    parents = [p for p in dict.fromkeys(site.getsitepackages() + [sysconfig.get_paths()["purelib"]]) if p != own]
+    (Path(own) / "_parent_packages.pth").write_text("\n".join(parents) + "\n")
     subprocess.run([python, "-m", "pip", "install", "--no-deps", "--quiet", str(wheel)], check=True)
     env = {k: v for k, v in os.environ.items() if k not in ("NASP_DRAKE_TABLES", "NUMBA_CACHE_DIR", "PYTHONPATH")}
     env["NASP_DRAKE_CACHE"] = str(tmp_path / "numba")

@@ -170,3 +170,118 @@ def test_absurd_sizes_are_refused_with_the_accepted_range(tmp_path, capsys, flag
         main(["--out", str(tmp_path / "o"), *flags])
     assert exc.value.code == 2 and message in capsys.readouterr().err
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--scenario", "nominal", "--duration", "1e9"], "--duration must be at most 4000 s for the nominal scenario"),
+    (["--scenario", "coast", "--duration", "1e9"], "--duration must be at most 86400 s for the coast scenario"),
+    (["--scenario", "nominal", "--delta-i0", "5"], "give --scenario lateral"),
+    (["--individual", "balanced", "--scenario", "nominal"], "--individual picks an individual of a run"),
+])
+def test_simulate_refuses_in_one_line_before_it_flies(tmp_path, capsys, argv, message):
+    with pytest.raises(SystemExit) as exc:
+        simulate_command.main(argv + ["--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()  # nothing created for a refused command
+
+
+def test_simulate_keeps_the_results_of_a_used_out_folder(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "summary.json").write_text("{}")
+    with pytest.raises(SystemExit) as exc:
+        simulate_command.main(["--scenario", "coast", "--duration", "1", "--out", str(out)])
+    assert exc.value.code == 2 and "already holds results" in capsys.readouterr().err
+    assert (out / "summary.json").read_text() == "{}"
+
+
+def test_optimize_refuses_cluster_flags_without_a_cluster(tmp_path, capsys):
+    from nasp_drake.optimize import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--out", str(tmp_path / "o"), "--population", "8", "--generations", "1", "--chunk-size", "0"])
+    assert exc.value.code == 2 and "--chunk-size applies to a Dask cluster" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--param", "mass", "--levels", "1e9"], "mass level 1e+09 percent is outside the accepted range [-50, 50]"),
+    (["--param", "heading", "--levels", "1e6"], "outside the accepted range [-180, 180] deg"),
+    (["--param", "elevon_bias", "--scheduler", "bogus"], "--scheduler 'bogus': expected a Dask scheduler address"),
+    (["--param", "elevon_bias", "--scheduler", "local:0"], "local:N with N >= 1"),
+])
+def test_sweep_refuses_absurd_levels_and_schedulers_in_one_line(tmp_path, capsys, argv, message):
+    from sensitivity.sweep import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(argv + ["--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err
+
+
+def test_an_interrupted_sobol_sample_keeps_its_points_and_the_same_command_continues_it(tmp_path, monkeypatch):
+    flown = []
+
+    def fake(problem, points):
+        flown.append(len(points))
+        if len(flown) == 1:
+            R.INTERRUPTED = True  # Ctrl-C while the first chunk flies
+        return pd.DataFrame({"x": points[:, 0], "f1": 0.5, "f2": 0.5})
+
+    monkeypatch.setattr(R, "evaluate_points", fake)
+    monkeypatch.setattr("nasp_drake.campaign.problem.batch_chunk", lambda: 4)
+    points = R.sobol_points(np.zeros(2), np.ones(2), 10, 7)
+    try:
+        with pytest.raises(R.RefineInterrupted, match="4 of 10 Sobol points"):
+            R._sobol_sample(tmp_path, None, points, "thesis", 7, quiet=True)
+    finally:
+        R.INTERRUPTED = False
+    assert len(pd.read_csv(tmp_path / "refine_sobol.partial.csv")) == 4
+    table = R._sobol_sample(tmp_path, None, points, "thesis", 7, quiet=True)
+    assert flown == [4, 4, 2] and np.allclose(table["x"], points[:, 0])  # the first chunk is not flown again
+    assert len(R._sobol_sample(tmp_path, None, points, "thesis", 8, quiet=True)) == 10  # another seed: a new sample
+
+
+@pytest.mark.parametrize("kind", ["longitudinal", "lateral", "thesis-law"])
+def test_a_runs_individual_flies_again_with_its_payload_and_f2_from_every_command(tmp_path, tables_tm, kind):
+    """simulate --from-run and sweep --from-run (level 0) give a run's own payload and f2 to 1e-9, for a
+    longitudinal, a lateral and a thesis-law run (each with settings that are not the commands' defaults)."""
+    from sensitivity.sweep import main as sweep_main
+
+    if kind == "lateral":
+        decision = Decision(**LATERAL_INDIVIDUAL, lateral=True)
+        scenario = AscentScenario(launch_time_s=-3600.0, target=TargetOrbit()._replace(raan=math.radians(26.81)))
+    else:
+        decision = Decision.from_json(EXAMPLE)
+        scenario = AscentScenario(take_off_mass_kg=136079.0, empty_mass_kg=59968.0, insertion="thesis",
+                                  settings=GncSettings(control_law="thesis" if kind == "thesis-law" else "robust"))
+    run = tmp_path / "run"
+    run.mkdir()
+    names = list(decision.to_dict().keys())[:-1]
+    (run / "run.json").write_text(json.dumps({"config": {"lateral": decision.lateral}, "seed": 100,
+                                              "launch_time_s": scenario.launch_time_s, "lateral": decision.lateral,
+                                              "scenario": scenario.to_record(), "decision_names": names}))
+    expected = evaluate(decision, scenario, tables_tm)
+    assert expected.termination_reason == "target_altitude_reached" and expected.payload_kg > 0.0
+    (run / "individuals.json").write_text(json.dumps({"balanced": {"decision": decision.to_dict()}}))
+    out = tmp_path / "simulated"
+    assert simulate_command.main(["--from-run", str(run), "--individual", "balanced", "--path", "fast", "--out",
+                                  str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())["objectives"]
+    assert summary["payload_kg"] == pytest.approx(expected.payload_kg, abs=1e-9)
+    assert summary["f2"] == pytest.approx(expected.f2, abs=1e-9)
+    swept = tmp_path / "swept"
+    assert sweep_main(["--from-run", str(run), "--individual", "balanced", "--param", "elevon_bias", "--levels", "0",
+                       "--out", str(swept), "--quiet", "--workers", "1"]) in (0, None)
+    row = pd.read_csv(swept / "sweep.csv").iloc[0]
+    assert row["payload_kg"] == pytest.approx(expected.payload_kg, abs=1e-9)
+    assert row["f2"] == pytest.approx(expected.f2, abs=1e-9)
+
+
+def test_every_random_draw_of_an_optimisation_derives_from_its_seed_and_launch_time():
+    from nasp_drake.campaign.optimizer import run_seed
+
+    draws = {(s, t0, d): run_seed(s, t0, d) for s in (100, 200) for t0 in (0.0, 1800.0, 3600.0)
+             for d in ("population", "algorithm")}
+    assert len(set(draws.values())) == len(draws)  # launch times of one seed no longer share a first population
+    assert run_seed(100, 1800.0, "population") == draws[(100, 1800.0, "population")]

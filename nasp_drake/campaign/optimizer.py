@@ -213,6 +213,12 @@ def run_key(config: RunConfig, launch_time: float, seed: int) -> str:
 
 
 
+def run_seed(seed: int, launch_time: float, draw: str) -> int:
+    """The seed of one random draw (``draw``: "population", "algorithm") of the run (seed, launch time)."""
+    from ..runtime.records import derived_seed
+    return derived_seed("optimize", draw, int(seed), float(launch_time))
+
+
 def _make_algorithm(config: RunConfig, seed: int):
     import pygmo as pg
     neighbours = max(2, min(20, config.population - 1))
@@ -348,7 +354,11 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
         prob = pg.problem(problem_udp)
         _say(config, f"t0={launch_time:g}s seed={seed}: evaluating the initial population of {config.population} "
                      "(the first ascent compiles the fast-path kernels on first use, 1-2 min)")
-        pop = pg.population(prob, size=config.population, b=dask_bfe.population_bfe(prob, evaluator), seed=seed)
+        # every random draw of a run derives from its seed and its launch time: the ascent itself does not depend
+        # on the launch time (the Earth turns under an axisymmetric J2 field and atmosphere; only the node moves),
+        # so runs at other launch times with one seed would otherwise start from the same population
+        pop = pg.population(prob, size=config.population, b=dask_bfe.population_bfe(prob, evaluator),
+                            seed=run_seed(seed, launch_time, "population"))
         if problem_module.INTERRUPTED:
             shutil.rmtree(run_dir)  # nothing of this run is finished: leave no half-made folder behind
             raise Interrupted(f"interrupted during the initial population of {run_dir} (removed, nothing finished "
@@ -356,7 +366,7 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                               if resume or any(d.exists() for _, _, d in run_dirs(config)) else
                               f"interrupted during the initial population of {run_dir} (removed, nothing finished "
                               "there); run the command again")
-        algo = _make_algorithm(config, seed)
+        algo = _make_algorithm(config, run_seed(seed, launch_time, "algorithm"))
         generation = 0
         problem = pop.problem.extract(AscentProblem)
         meta = {"config": dataclasses.asdict(config), "launch_time_s": launch_time, "seed": seed,

@@ -169,6 +169,9 @@ def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, m
     polls = 0
     n = len(x)
     while polls < max_polls and step >= min_step:
+        if INTERRUPTED:
+            raise RefineInterrupted("interrupted during the local refinement (its points of this run are not kept; "
+                                    "the Sobol sample is): the same command runs it again")
         poll = np.repeat(x[None, :], 2 * n, axis=0)
         for k in range(n):
             poll[2 * k, k] += step * span[k]
@@ -238,6 +241,43 @@ def tolerance_starts(front: pd.DataFrame, k: int, violation) -> tuple[pd.DataFra
     return starts, np.concatenate([np.zeros(len(ok), dtype=bool), np.ones(len(rest), dtype=bool)])
 
 
+#: Ctrl-C during a refinement (nasp_drake.refine installs the handler): the Sobol sample stops after the chunk in
+#: flight (numba's parallel loop cannot be interrupted), keeps the finished points and is continued by the same
+#: command
+INTERRUPTED = False
+
+
+class RefineInterrupted(Exception):
+    """Ctrl-C stopped the refinement; the message says what was kept."""
+
+
+def _sobol_sample(run_dir: Path, problem, points: np.ndarray, box: str, seed: int, quiet: bool) -> pd.DataFrame:
+    """The Sobol points flown in chunks with a progress bar; the finished ones are kept in
+    ``refine_sobol.partial.csv`` (with the sample's seed), so that an interrupted sample continues where it stopped."""
+    from tqdm import tqdm
+
+    from .problem import batch_chunk
+
+    partial = run_dir / "refine_sobol.partial.csv"
+    done = pd.read_csv(partial) if partial.exists() else pd.DataFrame()
+    if not done.empty and ("sobol_seed" not in done or done["sobol_seed"].iloc[0] != seed):
+        done = pd.DataFrame()  # another sample (seed or size): start it again
+    done = done.iloc[:len(points)]
+    parts = [done] if not done.empty else []
+    chunk = batch_chunk()
+    with tqdm(total=len(points), initial=len(done), disable=quiet, unit="ascent",
+              desc=f"{run_dir}: Sobol sample ({box} box)") as bar:
+        for start in range(len(done), len(points), chunk):
+            if INTERRUPTED:
+                raise RefineInterrupted(f"interrupted: {sum(len(p) for p in parts)} of {len(points)} Sobol points of "
+                                        f"{run_dir} are kept; the same command continues the sample")
+            table = evaluate_points(problem, points[start:start + chunk]).assign(sobol_seed=seed)
+            parts.append(table)
+            atomic_write(partial, pd.concat(parts, ignore_index=True).to_csv(index=False))
+            bar.update(len(table))
+    return pd.concat(parts, ignore_index=True).drop(columns="sobol_seed")
+
+
 def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations: int = 8, box: str = "thesis",
                seed: int = 2022, quiet: bool = False, accuracy: float | None = None,
                tolerances: tuple[float, float] | None = None) -> dict:
@@ -267,10 +307,9 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
     out = {"run": str(run_dir), "box": box, "sobol_seed": sobol_seed, "best_payload_before_kg":
            float(before["payload_kg"].max()) if not before.empty else float("nan")}
     if sobol > 0:
-        if not quiet:
-            print(f"{run_dir}: Sobol sample of {sobol} points in the {box} box", flush=True)
-        table = evaluate_points(problem, sobol_points(lower, upper, sobol, sobol_seed))
+        table = _sobol_sample(run_dir, problem, sobol_points(lower, upper, sobol, sobol_seed), box, sobol_seed, quiet)
         atomic_write(run_dir / "refine_sobol.csv", table.to_csv(index=False))
+        (run_dir / "refine_sobol.partial.csv").unlink(missing_ok=True)
         out["sobol_feasible"] = int(feasible_mask(table).sum())
     if local > 0:
         front = merge_front(run_dir, problem.names)
@@ -298,9 +337,9 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
             lo, hi = np.minimum(lower, x_starts.min(axis=0)), np.maximum(upper, x_starts.max(axis=0))
             for i, (_, row) in enumerate(starts.iterrows()):
                 if not quiet:
+                    aim = "first into the tolerances" if violation is not None else f"first down to f2 <= {caps[i]:g}"
                     print(f"{run_dir}: local refinement {i + 1}/{len(starts)} from f1 {row['f1']:.4f}, "
-                          f"f2 {row['f2']:.4f}" + (f" (first down to f2 <= {caps[i]:g})" if reach[i] else ""),
-                          flush=True)
+                          f"f2 {row['f2']:.4f}" + (f" ({aim})" if reach[i] else ""), flush=True)
                 compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(caps[i]), lo, hi,
                                max_polls=local_iterations, log=log, reach=bool(reach[i]), violation=violation)
             table = pd.concat(log, ignore_index=True)

@@ -65,7 +65,8 @@ def discover_runs(campaign: Path) -> pd.DataFrame:
             state = "finished" if finished else ("interrupted" if gens else "empty")
             refined = sorted(p.stem.removeprefix("refine_") for p in seed_dir.glob("refine_*.csv"))
             rows.append({"launch_time_s": t0, "seed": seed_dir.name.removeprefix("seed_"), "dir": seed_dir,
-                         "state": state, "generations": max(len(gens) - 1, 0), "meta": meta,
+                         "state": state, "generations": int(gens[-1].stem.removeprefix("gen_")) if gens else 0,
+                         "meta": meta,
                          "refined": ", ".join(refined) if refined else "no"})
     if not rows:
         raise ReportError(f"{campaign}: holds no run (expected t0_<t0>s/seed_<seed>/ directories from "

@@ -93,6 +93,8 @@ def run_tables(record: RunRecord, override=None) -> str:
     from ..runtime.records import tables_fingerprint
 
     if override is not None:
+        if not Path(override).is_dir():
+            raise RunRecordError(f"--tables {override}: no such folder (it holds the vehicle tables)")
         return str(override)
     candidates = [Path(record.tables)] if record.tables else []
     candidates.append(Path(default_table_dir()))

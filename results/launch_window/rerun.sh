@@ -9,12 +9,18 @@ RUN_DIR=${1:-runs/launch_window}
 HERE=results/launch_window
 python -m nasp_drake.optimize --config "$HERE/campaign.toml" --out "$RUN_DIR" --overwrite
 python -m nasp_drake.refine "$RUN_DIR" --sobol 96 --local 2 --local-iterations 3 --box thesis --node-tolerance-deg 0.25 --inclination-tolerance-deg 0.1
-python -m nasp_drake.report "$RUN_DIR" --out "$HERE/report"
+# the small outputs of each run, and its last generation, are what is committed: the report reads them there, so
+# that the simulate command it prints for each selection works in any checkout of the repository
 for run in "$RUN_DIR"/t0_*s/seed_*; do
   dest="$HERE/runs/$(basename "$(dirname "$run")")/$(basename "$run")"
-  mkdir -p "$dest"
+  rm -rf "$dest"
+  mkdir -p "$dest/generations"
   for f in run.json front.csv front_global.csv infeasible.csv individuals.json refine_sobol.csv refine_local.csv; do
     [ -f "$run/$f" ] && cp "$run/$f" "$dest/"
   done
+  last=$(ls "$run"/generations/gen_*.csv | sort | tail -1)
+  cp "$last" "$dest/generations/"
 done
+rm -rf "$HERE/report"
+python -m nasp_drake.report "$HERE/runs" --out "$HERE/report"
 echo "done: $HERE/report/report.md"
