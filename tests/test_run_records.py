@@ -257,7 +257,8 @@ def test_a_runs_individual_flies_again_with_its_payload_and_f2_from_every_comman
                                   settings=GncSettings(control_law="thesis" if kind == "thesis-law" else "robust"))
     run = tmp_path / "run"
     run.mkdir()
-    names = list(decision.to_dict().keys())[:-1]
+    from nasp_drake.gnc.decision import LATERAL_NAMES, LONGITUDINAL_NAMES
+    names = list(LATERAL_NAMES if decision.lateral else LONGITUDINAL_NAMES)
     (run / "run.json").write_text(json.dumps({"config": {"lateral": decision.lateral}, "seed": 100,
                                               "launch_time_s": scenario.launch_time_s, "lateral": decision.lateral,
                                               "scenario": scenario.to_record(), "decision_names": names}))
