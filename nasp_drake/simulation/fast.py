@@ -180,17 +180,10 @@ def simulate_closed_loop(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh
     (the batch) it is the compiled :func:`_simulate_closed_loop_jit` (the same allocations and the same
     loop), so that a single ascent does not compile, and optimise again, a copy of the whole loop.
     """
-    x = np.array(x0, dtype=np.float64)
-    u = np.array(u0, dtype=np.float64)
-    log = np.empty((n_steps // log_every + 2, LOG_SIZE))
-    maxima = np.zeros(MAX_SIZE)
-    budget = np.zeros(B.B_SIZE)
-    scratch = LoopScratch(u + actuator_bias, np.empty_like(u), np.empty_like(x), new_step_scratch(), new_evaluation(),
-                          np.zeros(C.C_SIZE))
-    code, steps, phase, k_log = closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh,
-                                                  termination_limits, log_every, actuator_bias, scratch,
-                                                  LoopRecord(log, maxima, budget))
-    return code, steps, x, u, phase, maxima, log[:k_log], budget
+    # the same body as the compiled callers', run here in Python (numpy allocations, the compiled loop)
+    return _simulate_closed_loop_jit(np.asarray(x0, dtype=np.float64), np.asarray(u0, dtype=np.float64), dt,
+                                     n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
+                                     actuator_bias)
 
 
 def _simulate_closed_loop_jit(x0, u0, dt, n_steps, steps_per_update, params, gnc, veh, termination_limits, log_every,
