@@ -251,8 +251,15 @@ def main(argv=None):
                         help="which runs count as failed (gnc.objectives): strict (default) or thesis (eq 5.14)")
     parser.add_argument("--duration", type=float, default=4000.0,
                         help="time limit of each ascent [s] (thesis Table 5.11: 4000, the default)")
+    parser.add_argument("--mass-preset", choices=("thesis-ch8", "thesis-ch4"), default=None,
+                        help="take-off and empty mass: thesis-ch8 (default of every command: 133,800 / 58,968 kg) or "
+                             "thesis-ch4 (136,079 / 59,968 kg)")
+    parser.add_argument("--control-law", choices=("robust", "thesis"), default=None,
+                        help="G&C laws: robust (default, docs/control_robustness.md) or thesis (chapter 6 as printed)")
+    parser.add_argument("--insertion", choices=("true", "thesis"), default=None,
+                        help="insertion burn at 120 km: true (default: onto the circular orbit) or thesis (eq 5.23)")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar (the results are printed)")
     args = parser.parse_args(argv)
 
     from nasp_drake.gnc.decision import Decision, nominal_decision
@@ -298,7 +305,10 @@ def main(argv=None):
             decision = Decision(**entry["decision"])
             from nasp_drake.campaign.runs import read_run, run_tables
             record = read_run(args.from_run)  # the run's own settings: masses, G&C law, target node, insertion, ...
-            for flag, given in (("--failure-rule", args.failure_rule != "strict"), ("--duration", args.duration != 4000.0)):
+            for flag, given in (("--failure-rule", args.failure_rule != "strict"), ("--duration", args.duration != 4000.0),
+                                ("--mass-preset", args.mass_preset is not None),
+                                ("--control-law", args.control_law is not None),
+                                ("--insertion", args.insertion is not None)):
                 if given:
                     raise ValueError(f"--from-run flies the run's own settings; {flag} cannot change them")
             run_scenario = record.scenario
@@ -312,9 +322,16 @@ def main(argv=None):
         launch_time = 0.0 if launch_time is None else launch_time
         tables = str(args.tables or DEFAULT_TABLE_DIR)
         from nasp_drake.simulation.scenario import AscentScenario
-        scenario = (dataclasses.replace(run_scenario, launch_time_s=float(launch_time)) if args.from_run else
-                    AscentScenario(launch_time_s=float(launch_time), failure_rule=args.failure_rule,
-                                   duration_s=float(args.duration)))
+        if args.from_run:
+            scenario = dataclasses.replace(run_scenario, launch_time_s=float(launch_time))
+        else:
+            from nasp_drake.gnc.settings import GncSettings
+            from nasp_drake.model.mission import DEFAULT_MASS_PRESET, mass_preset
+            masses = mass_preset(args.mass_preset or DEFAULT_MASS_PRESET)
+            scenario = AscentScenario(launch_time_s=float(launch_time), failure_rule=args.failure_rule,
+                                      duration_s=float(args.duration), take_off_mass_kg=masses.take_off_mass_kg,
+                                      empty_mass_kg=masses.empty_mass_kg, insertion=args.insertion or "true",
+                                      settings=GncSettings(control_law=args.control_law or "robust"))
         base = {"decision": dataclasses.asdict(decision), "launch_time_s": launch_time, "tables": tables,
                 "failure_rule": scenario.failure_rule, "duration_s": scenario.duration_s,
                 "scenario": scenario.to_record()}

@@ -286,3 +286,21 @@ def test_every_random_draw_of_an_optimisation_derives_from_its_seed_and_launch_t
              for d in ("population", "algorithm")}
     assert len(set(draws.values())) == len(draws)  # launch times of one seed no longer share a first population
     assert run_seed(100, 1800.0, "population") == draws[(100, 1800.0, "population")]
+
+
+def test_sweep_takes_the_masses_law_and_insertion_and_refuses_them_beside_a_run(tmp_path, capsys):
+    from sensitivity.sweep import main
+
+    out = tmp_path / "s"
+    main(["--param", "elevon_bias", "--levels", "0", "--duration", "2", "--mass-preset", "thesis-ch4",
+          "--control-law", "thesis", "--insertion", "thesis", "--out", str(out), "--quiet", "--workers", "1"])
+    record = json.loads((out / "run.json").read_text())["scenario"]
+    assert (record["take_off_mass_kg"], record["settings"]["control_law"], record["insertion"]) == (
+        136079.0, "thesis", "thesis")
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "run.json").write_text(json.dumps({"scenario": AscentScenario().to_record(), "decision_names": []}))
+    (run / "individuals.json").write_text(json.dumps({"balanced": {"decision": Decision.from_json(EXAMPLE).to_dict()}}))
+    with pytest.raises(SystemExit) as exc:
+        main(["--from-run", str(run), "--param", "mass", "--control-law", "thesis", "--out", str(tmp_path / "t")])
+    assert exc.value.code == 2 and "--control-law cannot change them" in capsys.readouterr().err
