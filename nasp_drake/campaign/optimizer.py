@@ -439,8 +439,7 @@ def finish_run(config: RunConfig, run_dir: Path, table: pd.DataFrame, problem):
     names = list(problem.names)
     refined = [pd.read_csv(p).assign(source=p.stem) for p in sorted(run_dir.glob("refine_*.csv"))]
     if refined:
-        table = pd.concat([table.assign(source=table["source"] if "source" in table else "generation"), *refined],
-                          ignore_index=True)
+        table = pd.concat([table.assign(source="generation"), *refined], ignore_index=True)
     front = pareto_front(table, names)
     atomic_write(run_dir / "front.csv", front.to_csv(index=False))
     infeasible = distinct(table[table["failed"].astype(bool)], names)

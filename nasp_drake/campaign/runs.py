@@ -109,8 +109,8 @@ def run_tables(record: RunRecord, override=None) -> str:
 
 def decision_of(record: RunRecord, row) -> Decision:
     """The Decision of a CSV row (or mapping) of ``record``'s run."""
-    names = record.decision_names or tuple(k for k in row.keys() if k.endswith(("_deg", "_km")) or k in (
-        "max_equivalence_ratio", "steepness", "x_half"))
+    from ..gnc.decision import LATERAL_NAMES, LONGITUDINAL_NAMES
+    names = record.decision_names or (LATERAL_NAMES if record.lateral else LONGITUDINAL_NAMES)
     return Decision.from_vector([float(row[n]) for n in names], lateral=record.lateral)
 
 

@@ -206,17 +206,12 @@ class AscentResult:
                 "max_axial_acceleration_g0": float(self.max_axial_acceleration_g0), **self.constraint_margins()}
 
 
-#: the outcome_row columns of an ascent that could not be flown (a decision outside the model's domain)
 def invalid_outcome_row() -> dict:
+    """The outcome_row of an ascent that could not be flown (a decision outside the model's domain): the eq 5.14
+    penalty, no payload, nothing measured."""
     nan = float("nan")
-    return {"f1": 1.0, "f2": 1.0, "termination_reason": "invalid_decision", "failed": True,
-            "failure_reason": "invalid_decision", "payload_kg": 0.0, "exact_orbit_payload_kg": 0.0,
-            "payload_true_insertion_kg": 0.0, "payload_thesis_insertion_kg": 0.0, "insertion": "",
-            "node_error_deg": nan, "inclination_error_deg": nan, "plane_error_deg": nan, "perigee_altitude_m": nan,
-            "apogee_altitude_m": nan, "eccentricity": nan, "final_altitude_m": nan, "time_s": nan,
-            "max_dynamic_pressure_pa": nan, "max_heat_flux_wm2": nan, "max_axial_acceleration_g0": nan,
-            "apogee_margin_m": nan, "dynamic_pressure_margin_pa": nan, "heat_flux_margin_wm2": nan,
-            "axial_acceleration_margin_g0": nan}
+    return AscentResult("invalid_decision", nan, 1.0, 1.0, 0.0, True, np.full(M.X_SIZE, nan), {}, nan, nan, nan,
+                        failure_reason="invalid_decision", insertion="").outcome_row()
 
 
 def budget_of(x0, x, integrals, obj) -> dict:
