@@ -49,7 +49,7 @@ import sys
 from pathlib import Path
 
 from .campaign.optimizer import (EXIT_INTERRUPTED, THESIS_LAUNCH_TIMES, CampaignLock, Interrupted, OptimizeError,
-                                 _on_sigint, _say, config_from_args, plan_text, prepare_out, run_dirs, run_one)
+                                 _say, config_from_args, install_interrupt_handler, plan_text, prepare_out, run_dirs, run_one)
 from .campaign.pareto import feasible
 
 
@@ -144,11 +144,7 @@ def main(argv=None):
 
 def _run_here(parser, config, resume, problem_module) -> int:
     _say(config, plan_text(config))
-    problem_module.INTERRUPTED = False
-    try:
-        previous = signal.signal(signal.SIGINT, _on_sigint)
-    except ValueError:  # not the main thread (e.g. called from a dispatcher's worker thread): no Ctrl-C handling
-        previous = None
+    previous = install_interrupt_handler()
     try:
         for t0, seed, run_dir in run_dirs(config):
             table = run_one(config, t0, seed, run_dir, resume=resume)

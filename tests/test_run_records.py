@@ -304,3 +304,55 @@ def test_sweep_takes_the_masses_law_and_insertion_and_refuses_them_beside_a_run(
     with pytest.raises(SystemExit) as exc:
         main(["--from-run", str(run), "--param", "mass", "--control-law", "thesis", "--out", str(tmp_path / "t")])
     assert exc.value.code == 2 and "--control-law cannot change them" in capsys.readouterr().err
+
+
+def test_an_interrupted_local_refinement_keeps_its_polls_and_the_same_command_retraces_them(tmp_path, monkeypatch):
+    """The compass search's flown points are kept as they finish; run again, the search retraces the finished
+    polls from the memo without flying them and ends where the uninterrupted search ends, with the same log."""
+    class Problem:
+        names = ("a", "b")
+
+    flown, interrupt_at = [], [None]
+
+    def fake(problem, points):
+        flown.append(len(points))
+        if len(flown) == interrupt_at[0]:
+            R.INTERRUPTED = True  # Ctrl-C while the second poll flies
+        x = np.atleast_2d(points)
+        f1 = 0.3 + (x[:, 0] - 0.37) ** 2 + 2.0 * (x[:, 1] - 0.61) ** 2 + 1e-13 * np.pi  # not a round decimal
+        return pd.DataFrame({"a": x[:, 0], "b": x[:, 1], "f1": f1, "f2": 0.0, "failed": False,
+                             "termination_reason": R.TARGET_ALTITUDE_REASON})
+
+    monkeypatch.setattr(R, "evaluate_points", fake)
+    lo, hi, x0 = np.zeros(2), np.ones(2), np.array([0.1, 0.9])
+
+    def search(memo=None):
+        log = []
+        x, best = R.compass_search(Problem(), x0, 1.0, lo, hi, max_polls=12, log=log,
+                                   evaluate=None if memo is None else memo.evaluate)
+        return x, best, pd.concat(log, ignore_index=True)
+
+    R.INTERRUPTED = False
+    x_ref, best_ref, log_ref = search()
+    n_ref = sum(flown)
+    flown.clear()
+    interrupt_at[0] = 3
+    path = tmp_path / "refine_local.partial.csv"
+    try:
+        with pytest.raises(R.RefineInterrupted, match="finished polls are kept"):
+            search(R.LocalMemo(Problem(), path, "key-1"))
+    finally:
+        R.INTERRUPTED = False
+    kept = len(pd.read_csv(path))
+    assert kept == sum(flown) and kept > 1 + 4  # the start and the two polls that finished (a point polled twice once)
+    flown.clear()
+    interrupt_at[0] = None
+    memo = R.LocalMemo(Problem(), path, "key-1")
+    x, best, log = search(memo)
+    distinct = len(log_ref.drop_duplicates(subset=["a", "b"]))  # the memo flies a point polled twice once
+    assert sum(flown) == distinct - kept and memo.reused >= kept  # nothing finished is flown again
+    assert np.array_equal(x, x_ref) and best == best_ref
+    pd.testing.assert_frame_equal(log[log_ref.columns].reset_index(drop=True), log_ref, check_dtype=False)
+    flown.clear()
+    search(R.LocalMemo(Problem(), path, "key-2"))  # another run key: the memo is not trusted
+    assert sum(flown) == distinct and n_ref >= distinct

@@ -183,3 +183,33 @@ def test_moead_gen_runs_driven_from_local_processes_equal_the_in_process_runs(tm
         for name in ("front.csv", "generations/gen_0001.csv"):
             pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "here" / "t0_0s" / f"seed_{seed}" / name),
                                           pd.read_csv(tmp_path / "dask" / "t0_0s" / f"seed_{seed}" / name))
+
+
+@pytest.mark.slow  # a local cluster's start-up and a first compile on its workers
+@pytest.mark.parametrize("algorithm", ["moead_gen", "moead"])
+def test_ctrl_c_on_a_local_cluster_stops_in_one_line_and_resume_finishes(tmp_path, tables, algorithm):
+    """A terminal's Ctrl-C (SIGINT to the whole process group: the command and its Dask workers) ends
+    ``optimize --scheduler local:2`` with exit 130, no traceback and the resume command; --resume finishes."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "nasp_drake.optimize", "--out", str(out), "--population", "8", "--generations",
+           "400", "--duration", "100", "--seeds", "100", "200", "--algorithm", algorithm, "--tables", str(tables),
+           "--scheduler", "local:2", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    deadline = time.time() + 300
+    while not list(out.glob("t0_0s/seed_*/generations/gen_0002.csv")) and time.time() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "continue with: python -m nasp_drake.optimize --resume" in err, err
+    resumed = subprocess.run([sys.executable, "-m", "nasp_drake.optimize", "--resume", str(out), "--generations", "3",
+                              "--scheduler", "local:2", "--quiet"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    for seed in (100, 200):
+        assert (out / "t0_0s" / f"seed_{seed}" / "generations" / "gen_0003.csv").is_file()

@@ -303,8 +303,13 @@ class DaskBatchEvaluator:
             owner[f.key] = i
             futures.append(f)
         lost = _lost_worker_errors()
+        from . import problem as problem_module
         pending = as_completed(futures)
         for future in pending:
+            if problem_module.INTERRUPTED:
+                # Ctrl-C: the generation is discarded (optimizer.run_one), so stop waiting for its ascents (their
+                # futures are released with this frame; the cluster drops what no one holds)
+                return np.ones(2 * len(x))
             i = owner.pop(future.key)
             try:
                 results[i] = future.result()
@@ -316,6 +321,7 @@ class DaskBatchEvaluator:
                 RESUBMISSIONS["count"] += 1
                 again = submit(i, attempts[i])
                 owner[again.key] = i
+                futures.append(again)
                 pending.add(again)
             finally:
                 future.release()

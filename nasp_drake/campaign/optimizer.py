@@ -281,14 +281,33 @@ class Interrupted(Exception):
     """Ctrl-C stopped the run; the message says what was kept and how to go on."""
 
 
-def _on_sigint(signum, frame):
+def _on_sigint(signum, frame, say=True):
     """First Ctrl-C: let the generation in progress finish within about one ascent (problem.INTERRUPTED
     makes the rest of it skip), then stop; a second Ctrl-C aborts at once (default handler)."""
     from . import problem as problem_module
     problem_module.INTERRUPTED = True
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    print("\ninterrupt: stopping after the current ascent (Ctrl-C again to abort at once)", file=sys.stderr,
-          flush=True)
+    if say:
+        print("\ninterrupt: stopping after the current ascent (Ctrl-C again to abort at once)", file=sys.stderr,
+              flush=True)
+
+
+def _on_sigint_quietly(signum, frame):
+    """:func:`_on_sigint` in a helper process of the command (the command itself says it once)."""
+    _on_sigint(signum, frame, say=False)
+
+
+def install_interrupt_handler(at_once=False, quietly=False):
+    """Ctrl-C handling of a campaign: the first Ctrl-C stops after the current ascent (:func:`_on_sigint`), or
+    with ``at_once`` raises KeyboardInterrupt at once; returns the previous handler (None where this is not
+    the main thread, which cannot take signals)."""
+    from . import problem as problem_module
+    problem_module.INTERRUPTED = False
+    try:
+        handler = signal.default_int_handler if at_once else _on_sigint_quietly if quietly else _on_sigint
+        return signal.signal(signal.SIGINT, handler)
+    except ValueError:  # not the main thread
+        return None
 
 
 def _say(config: RunConfig, text: str):

@@ -138,8 +138,45 @@ def tolerance_violation(node_tolerance_deg: float, inclination_tolerance_deg: fl
     return violation
 
 
+class LocalMemo:
+    """The points the local refinement has flown, kept in ``refine_local.partial.csv`` as they finish, so that an
+    interrupted refinement flies only what it had not: the compass search is deterministic, so the same command
+    retraces the finished polls from the memo (same bits: the file is read back with round-trip precision) and
+    goes on from the first unfinished one. The memo belongs to one run key (settings, code and tables); another
+    key starts it again."""
+
+    def __init__(self, problem, path: Path, key: str):
+        self.problem, self.path, self.key = problem, Path(path), str(key)
+        self.rows: dict[bytes, dict] = {}
+        self.table = pd.DataFrame()
+        if self.path.exists():
+            # pandas 3 reads floats back exactly by default; pandas 2 needs the round-trip parser
+            exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+            table = pd.read_csv(self.path, **exact)
+            if not table.empty and "memo_key" in table and str(table["memo_key"].iloc[0]) == self.key:
+                self.table = table
+                names = list(problem.names)
+                for row in table.drop(columns="memo_key").to_dict("records"):
+                    self.rows[np.array([row[n] for n in names], dtype=float).tobytes()] = row
+        self.reused = 0
+
+    def evaluate(self, problem, points: np.ndarray) -> pd.DataFrame:
+        """:func:`evaluate_points`, flying only the points the memo does not hold."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        keys = [x.tobytes() for x in points]
+        missing = [i for i, k in enumerate(keys) if k not in self.rows]
+        if missing:
+            flown = evaluate_points(problem, points[missing])
+            for i, row in zip(missing, flown.to_dict("records")):
+                self.rows[keys[i]] = row
+            self.table = pd.concat([self.table, flown.assign(memo_key=self.key)], ignore_index=True)
+            atomic_write(self.path, self.table.to_csv(index=False))
+        self.reused += len(points) - len(missing)
+        return pd.DataFrame([self.rows[k] for k in keys])
+
+
 def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, min_step=0.003,
-                   log: list | None = None, reach: bool = False, violation=None):
+                   log: list | None = None, reach: bool = False, violation=None, evaluate=None):
     """Epsilon-constraint compass search from x0: minimise f1 (most payload) subject to a feasible ascent and a
     constraint: f2 <= f2_cap (default), or ``violation(table) <= 0`` (e.g. :func:`tolerance_violation`).
 
@@ -149,11 +186,14 @@ def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, m
     score inf either way). Steps are fractions of the box (upper - lower); every polled point is
     appended to ``log`` (a list of one-row tables). Returns (best x, best score): the score is f1 once
     the constraint is met, ``REACH_OFFSET + violation`` while it is not, inf if nothing feasible was found.
+    ``evaluate(problem, points)``: how points are flown (default :func:`evaluate_points`; :class:`LocalMemo`'s
+    keeps them for a resumed refinement).
     """
+    evaluate_points_ = evaluate if evaluate is not None else evaluate_points
     violation = violation if violation is not None else f2_violation(f2_cap)
     span = np.where(upper > lower, upper - lower, 1.0)
     x = np.clip(np.asarray(x0, dtype=float), lower, upper)
-    start = evaluate_points(problem, x[None, :])
+    start = evaluate_points_(problem, x[None, :])
     if log is not None:
         log.append(start)
 
@@ -170,14 +210,14 @@ def compass_search(problem, x0, f2_cap, lower, upper, max_polls=8, step0=0.05, m
     n = len(x)
     while polls < max_polls and step >= min_step:
         if INTERRUPTED:
-            raise RefineInterrupted("interrupted during the local refinement (its points of this run are not kept; "
-                                    "the Sobol sample is): the same command runs it again")
+            raise RefineInterrupted("interrupted during the local refinement: its finished polls are kept "
+                                    "(refine_local.partial.csv, and the Sobol sample); the same command continues it")
         poll = np.repeat(x[None, :], 2 * n, axis=0)
         for k in range(n):
             poll[2 * k, k] += step * span[k]
             poll[2 * k + 1, k] -= step * span[k]
         poll = np.clip(poll, lower, upper)
-        table = evaluate_points(problem, poll)
+        table = evaluate_points_(problem, poll)
         polls += 1
         if log is not None:
             log.append(table)
@@ -332,6 +372,7 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
             else:
                 starts, caps, reach = local_starts(front, local, accuracy)
             log = []
+            memo = LocalMemo(problem, run_dir / "refine_local.partial.csv", meta.get("run_key", ""))
             # the local box: the refined box, widened to hold the starting points
             x_starts = starts[list(problem.names)].to_numpy(dtype=float)
             lo, hi = np.minimum(lower, x_starts.min(axis=0)), np.maximum(upper, x_starts.max(axis=0))
@@ -341,9 +382,12 @@ def refine_run(run_dir: Path, sobol: int = 256, local: int = 3, local_iterations
                     print(f"{run_dir}: local refinement {i + 1}/{len(starts)} from f1 {row['f1']:.4f}, "
                           f"f2 {row['f2']:.4f}" + (f" ({aim})" if reach[i] else ""), flush=True)
                 compass_search(problem, row[list(problem.names)].to_numpy(dtype=float), float(caps[i]), lo, hi,
-                               max_polls=local_iterations, log=log, reach=bool(reach[i]), violation=violation)
+                               max_polls=local_iterations, log=log, reach=bool(reach[i]), violation=violation,
+                               evaluate=memo.evaluate)
             table = pd.concat(log, ignore_index=True)
             atomic_write(run_dir / "refine_local.csv", table.to_csv(index=False))
+            (run_dir / "refine_local.partial.csv").unlink(missing_ok=True)
+            out["local_reused"] = memo.reused
             out["local_starts"] = len(starts)
             out["local_evaluations"] = len(table)
     front = merge_front(run_dir, problem.names)

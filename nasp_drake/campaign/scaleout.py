@@ -8,6 +8,8 @@ while the others go on.
 from __future__ import annotations
 
 import json
+import logging
+import signal
 import sys
 import uuid
 from pathlib import Path
@@ -31,7 +33,8 @@ def _drive_run(job: dict) -> dict:
     """One moead_gen run driven from this process, its batches on the cluster at ``job['address']``."""
     from distributed import Client
 
-    from .optimizer import run_one
+    from .optimizer import install_interrupt_handler, run_one
+    install_interrupt_handler(quietly=True)  # this runs in a process of its own: a Ctrl-C reaches it too
     config = job["config"]
     client = Client(job["address"], timeout="30s")
     try:
@@ -98,9 +101,13 @@ def run_campaign(config, resume: bool, scheduler, chunk_size: int | None = None,
                 outcomes = _drive_here(jobs_todo, client, chunk_size)
             else:
                 outcomes = LocalExecutor(k).map_unordered(_drive_run, jobs_todo)
-        failed = 0
+        from .optimizer import Interrupted
+        failed = interrupted = 0
         for i, outcome in [*done.items(), *((todo[j], o) for j, o in outcomes)]:
-            if isinstance(outcome, Exception):
+            if isinstance(outcome, Interrupted):
+                interrupted += 1
+                print(str(outcome), file=sys.stderr)
+            elif isinstance(outcome, Exception):
                 failed += 1
                 print(f"{jobs[i]['run_dir']}: failed: {type(outcome).__name__}: {outcome}", file=sys.stderr)
             elif not config.quiet:
@@ -109,7 +116,18 @@ def run_campaign(config, resume: bool, scheduler, chunk_size: int | None = None,
         if failed:
             print(f"{failed} of {len(jobs)} runs failed; the others are complete. Continue with "
                   f"python -m nasp_drake.optimize --resume {root} --scheduler ...", file=sys.stderr)
+        if interrupted:
+            from .optimizer import EXIT_INTERRUPTED
+            return EXIT_INTERRUPTED
         return 1 if failed else 0
+    except KeyboardInterrupt:
+        if own:  # the workers' tasks stop where they are (each run keeps its last generation's checkpoint)
+            own = False
+            executor.close(abort=True)
+        raise
+    except BaseException:
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)  # the workers' shutdown chatter is not news
+        raise
     finally:
         if own:
             executor.close()
@@ -137,9 +155,14 @@ def _numba_threads_of(client):
 
 def _drive_here(jobs, client, chunk_size):
     """moead_gen runs one after the other from this process (a single run, or an in-process cluster)."""
-    from .optimizer import run_one
+    from . import problem as problem_module
+    from .optimizer import Interrupted, run_one
     evaluator = DaskBatchEvaluator(client, chunk_size=chunk_size)
     for i, job in enumerate(jobs):
+        if problem_module.INTERRUPTED:  # Ctrl-C: the runs not started stay as they are
+            yield i, Interrupted(f"not started (interrupted); continue with: python -m nasp_drake.optimize "
+                                 f"--resume {job['config'].out}")
+            continue
         try:
             run_dir = Path(job["run_dir"])
             yield i, _summary(run_dir, run_one(job["config"], job["t0"], job["seed"], run_dir, resume=job["resume"],
@@ -166,8 +189,23 @@ def main_on_cluster(parser, args, config, resume, before_run=None) -> int:
         parser.exit(2, f"error: {exc}\n")
     if before_run is not None:
         before_run()  # the plan line, once the scale-out flags are known to be good
+    from . import problem as problem_module
+    from .optimizer import EXIT_INTERRUPTED, install_interrupt_handler
+    # moead_gen runs are driven from here: the first Ctrl-C lets each stop at its generation's end (its checkpoint
+    # stays valid); moead runs are tasks on the workers: the first Ctrl-C stops them at once (each keeps the
+    # checkpoint of its last finished generation)
+    previous = install_interrupt_handler(at_once=config.algorithm != "moead_gen")
     try:
         return run_campaign(config, resume, args.scheduler, chunk_size=args.chunk_size,
                             concurrent_runs=args.concurrent_runs)
     except ValueError as exc:  # an unreachable scheduler
         parser.exit(2, f"error: {exc}\n")
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: every run keeps the checkpoint of its last finished generation; continue with: "
+              f"python -m nasp_drake.optimize --resume {config.out} --scheduler {args.scheduler}", file=sys.stderr,
+              flush=True)
+        return EXIT_INTERRUPTED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+        problem_module.INTERRUPTED = False

@@ -16,6 +16,7 @@ import concurrent.futures as cf
 import logging
 import os
 import re
+import signal
 import threading
 import time
 
@@ -93,8 +94,17 @@ class DaskExecutor:
             except Exception as exc:  # noqa: BLE001
                 yield i, exc
 
-    def close(self):
-        """Close the client (and the LocalCluster this executor started)."""
+    def close(self, abort=False):
+        """Close the client (and the LocalCluster this executor started). With ``abort`` (Ctrl-C) the
+        LocalCluster's worker processes are stopped first, in the middle of their tasks, and the shutdown is
+        silent: a task that stops there loses only its unfinished work (every run checkpoints each generation)."""
+        if abort:
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+            if self.cluster is not None:
+                import multiprocessing as mp
+                for proc in mp.active_children():
+                    if proc.name.startswith("Dask Worker process"):
+                        proc.kill()
         self.client.close()
         if self.cluster is not None:
             self.cluster.close()
@@ -128,8 +138,23 @@ def connect(scheduler: str, timeout_s: float = 30.0):
     m = _LOCAL.match(scheduler)
     if m:
         n = int(m.group(1))
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)
+        # the worker processes ignore Ctrl-C (they inherit SIG_IGN): a terminal's Ctrl-C reaches the whole process
+        # group, and the command that started them decides what stops and what is kept; they end with the cluster
+        # a worker stopped by Ctrl-C (DaskExecutor.close(abort=True)) leaves its locks to the resource tracker, which
+        # would warn about each at exit: not news to the user
+        _quiet = "ignore::UserWarning:multiprocessing.resource_tracker"
+        if _quiet not in os.environ.get("PYTHONWARNINGS", ""):
+            os.environ["PYTHONWARNINGS"] = ",".join(w for w in (os.environ.get("PYTHONWARNINGS"), _quiet) if w)
+        try:
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        except ValueError:  # not the main thread: leave the signals alone
+            previous = None
+        try:
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         return Client(cluster), cluster, max(1, (os.cpu_count() or 1) // n)
     try:
         client = Client(scheduler, timeout=f"{timeout_s}s")
