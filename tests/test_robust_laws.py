@@ -200,3 +200,69 @@ def test_bank_limited_to_what_the_lift_margin_can_carry():
     assert lift_bank_limit(10 * DEG, 1.0e6, 1.0e7, 2 * DEG, 2 * DEG, 45 * DEG) == pytest.approx(10 * DEG)
     # no positive vertical lift: only the fixed limit
     assert lift_bank_limit(0.0, -1.0e5, 1.0e7, -1 * DEG, 10 * DEG, 45 * DEG) == 45 * DEG
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    from nasp_drake.model.vehicle.data import load_vehicle
+    return load_vehicle()
+
+
+def _ct(bundle, mach, q, phi):
+    from nasp_drake.model.vehicle import bundle as V
+    return V.engine_value(bundle, V.new_aero_point(), V.EN_CT, mach, q, phi)
+
+
+@pytest.mark.parametrize("mach, q", [(10.0, 94228.3), (9.4, 94870.0), (6.3, 52000.0), (15.0, 30000.0)])
+def test_throttle_inversion_walks_the_engine_table_across_the_stoichiometric_kink(vehicle, mach, q):
+    """Robust law 15: the equivalence ratio whose C_T is C_T(phi0) + dC_T, exact for the piecewise-linear phi
+    axis of the table; the local-slope step of eq 6.19a overshoots the kink at phi = 1 by the slope ratio."""
+    from nasp_drake.model.vehicle import bundle as V
+    b = vehicle.bundle
+    point = V.new_aero_point()
+    for phi0 in (1.14, 0.9, 0.3, 1.6):
+        ct0 = _ct(b, mach, q, phi0)
+        for dct in (-0.5, -1.5, -4.0, 0.2, 1.0, 3.0):
+            phi = V.engine_phi_for_ct(b, point, mach, q, phi0, dct, 2.5)
+            assert 0.0 <= phi <= 2.5
+            if 0.0 < phi < 2.5:  # reachable: C_T there is the target, to rounding
+                assert _ct(b, mach, q, phi) == pytest.approx(ct0 + dct, abs=1e-9)
+            elif phi == 0.0:
+                assert ct0 + dct <= _ct(b, mach, q, 0.0) + 1e-12
+            else:
+                assert ct0 + dct >= _ct(b, mach, q, 2.5) - 1e-12
+    # the hand-worked kink at Mach 10 (a grid Mach and q): C_T 10.655 at phi = 1, 12.459 at 1.99 (slope 1.82),
+    # 7.580 at 0.71 (slope 10.66 down to 0.98 and 1.00); from 1.14 a cut of 1.0 m^2 lands below the kink
+    if (mach, q) == (10.0, 94228.3):
+        phi = V.engine_phi_for_ct(b, point, mach, q, 1.14, -1.0, 2.5)
+        slope_above = (_ct(b, mach, q, 1.14) - _ct(b, mach, q, 1.0)) / 0.14
+        local_step = 1.14 - 1.0 / slope_above  # what the local slope would have commanded
+        assert 0.9 < phi < 1.0 and local_step < 0.7
+    assert V.engine_phi_for_ct(b, point, mach, q, 1.2, 0.0, 2.5) == 1.2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("t0", [0, -1800])
+def test_the_throttle_does_not_chatter_where_the_speed_limit_takes_over(vehicle, t0):
+    """The committed t0 = 0 and -1800 s selections meet their dynamic-pressure speed limit near Mach 9.4 with
+    phi = 1.14, above the stoichiometric kink. With the local-slope step of eq 6.19a the equivalence ratio
+    alternated (0.30 / 1.06 / 0.43 / 1.03 ... with the thrust vector between 7.5 and 11.5 deg) for 6 and 18
+    updates; robust law 15 leaves the limit without one reversal of more than 0.1 in the whole ascent."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from nasp_drake.gnc.decision import Decision
+    from nasp_drake.simulation.evaluate import evaluate
+    from nasp_drake.simulation.scenario import AscentScenario
+
+    root = Path(__file__).resolve().parents[1] / "results" / "launch_window"
+    meta = json.loads((root / "runs" / f"t0_{t0}s" / "seed_100" / "run.json").read_text())
+    row = pd.read_csv(root / "report" / "selected.csv").query("launch_time_s == @t0").iloc[0]
+    decision = Decision.from_vector(row[meta["decision_names"]].to_numpy(float), lateral=True)
+    result = evaluate(decision, AscentScenario.from_record(meta["scenario"]), vehicle, trajectory=True, log_every=1)
+    assert result.termination_reason == "target_altitude_reached"
+    d = np.diff(result.trajectory["equivalence_ratio"].to_numpy())
+    reversals = (d[1:] * d[:-1] < 0) & (np.abs(d[1:]) > 0.1) & (np.abs(d[:-1]) > 0.1)
+    assert reversals.sum() == 0, result.trajectory["t_s"].to_numpy()[1:-1][reversals][:10]

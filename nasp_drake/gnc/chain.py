@@ -230,16 +230,29 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
                                    fs[FS_HEADING], fs[FS_RADIUS], fs[FS_LATITUDE], params[M.P_OMEGA_EARTH])
     phi0 = u_in[M.U_EQUIVALENCE_RATIO]
     dct = V.engine_value(veh, ev.point, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
-    phi = throttle_indi(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS],
-                        u_in[M.U_THRUST_ELEVATION], loads[M.L_ALPHA], gnc[C.G_PHI_MAX])
+    robust = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST
+    q = loads[M.L_DYNAMIC_PRESSURE]
+    eps, alpha = u_in[M.U_THRUST_ELEVATION], loads[M.L_ALPHA]
+    # dG_V/dC_T of eq 6.20a without the engine's slope: q/m (cos eps cos alpha - sin eps sin alpha)
+    g_ct = q / x[M.X_MASS] * (math.cos(eps) * math.cos(alpha) - math.sin(eps) * math.sin(alpha))
+    if robust and abs(g_ct) > 1e-12:
+        # robust law 15: the increment of C_T that eq 6.19a asks for, inverted along the engine table
+        phi = V.engine_phi_for_ct(veh, ev.point, loads[M.L_MACH], q, phi0, (nu_v - vdot0) / g_ct, gnc[C.G_PHI_MAX])
+    else:
+        phi = throttle_indi(phi0, nu_v, vdot0, dct, q, x[M.X_MASS], eps, alpha, gnc[C.G_PHI_MAX])
     # the axial load itself (body x, thrust along the vectored line): at a high angle of attack much
     # of the thrust goes into lift, so the speed cap alone lets the axial load exceed its limit
     # (thesis Table 8.6: 1 g0). The incremental engine model bounds the equivalence ratio.
-    gain_x = loads[M.L_DYNAMIC_PRESSURE] * dct * math.cos(u_in[M.U_THRUST_ELEVATION])
-    if gain_x > 1e-9:
-        axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
+    gain_x = q * dct * math.cos(eps)
+    axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
+    if robust:
+        gain_ct = q * math.cos(eps)  # the same bound, inverted along the table (law 15)
+        if gain_ct > 1e-9 and dct > 0.0:
+            phi = min(phi, V.engine_phi_for_ct(veh, ev.point, loads[M.L_MACH], q, phi0, axial_room / gain_ct,
+                                               gnc[C.G_PHI_MAX]))
+    elif gain_x > 1e-9:
         phi = min(phi, max(phi0 + axial_room / gain_x, 0.0))
-    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # robust law 13: the cut-off located inside the coming step
+    if robust:  # robust law 13: the cut-off located inside the coming step
         phi *= RB.cutoff_fraction(fs[FS_ALTITUDE], speed * math.sin(fs[FS_FLIGHT_PATH_ANGLE]), gnc[C.G_H_CUTOFF],
                                   gnc[C.G_UPDATE_PERIOD])
     u_out[M.U_EQUIVALENCE_RATIO] = phi

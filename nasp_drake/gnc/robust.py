@@ -94,6 +94,15 @@ longitudinally; docs/control_robustness.md):
     optimiser can work on. In the update before the crossing the equivalence ratio is scaled by the share of
     the coming period flown below the cut-off altitude, (h_cut - h) / (hdot dt) clipped to [0, 1], so the
     engine's last impulse, and with it the payload and the apogee, move continuously with the decision.
+15. **Throttle inverted along the engine table** (model.vehicle.bundle.engine_phi_for_ct, in
+    chain.stage_throttle_core). Eq 6.19a steps the equivalence ratio by (nu_V - Vdot0) / (dG_V/dphi) with the
+    engine's *local* slope dC_T/dphi, but C_T(phi) has a kink at stoichiometric (phi = 1): at Mach 10 the
+    slope is 10.7 m^2 below it and 1.8 m^2 above. An ascent that meets its speed limit at phi = 1.14 was
+    sent to phi = 0.30 (six times the cut it needed), then back to 1.06, 0.43, 1.03 ... for 0.6-1.8 s, with
+    the thrust vector following the thrust's moment between 7.5 and 11.5 deg (seen on three of the four
+    launch-window selections). The C_T increment the law asks for is instead inverted exactly along the
+    table's piecewise-linear phi axis at the current Mach and q; within one segment this is eq 6.19a itself.
+    The axial-load bound is inverted the same way.
 """
 
 import math

@@ -297,6 +297,66 @@ def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
 
 
 @register_jitable
+def _engine_ct_at_knot(veh, i0, t0, i1, t1, j):
+    """C_T [m^2] at the j-th equivalence-ratio knot of the engine table, at the located (Mach, q)."""
+    if j < veh.engine_phi.size - 1:
+        return trilinear(veh.engine, i0, t0, i1, t1, j, 0.0, EN_CT)
+    return trilinear(veh.engine, i0, t0, i1, t1, j - 1, 1.0, EN_CT)
+
+
+@register_jitable
+def engine_phi_for_ct(veh, point, mach, dynamic_pressure, phi0, delta_ct, phi_max):
+    """The equivalence ratio at which C_T (at this Mach and q) is C_T(phi0) + ``delta_ct`` [m^2], in [0, phi_max].
+
+    At a fixed (M, q) the trilinear table is piecewise linear in phi with its knots at the table's phi grid, so
+    the walk from phi0 along the grid, segment by segment, inverts it exactly (robust law 15: the throttle INDI
+    across the stoichiometric kink, where dC_T/dphi falls by a factor of about six). Where C_T stops rising (or
+    falling) before reaching the target, the walk stops at the knot where it does; at 0 and phi_max it stops
+    there. Only the engine slot C_T is read, and no interval search depends on a hint (same bits on both paths).
+    """
+    index = point.index
+    i0, t0 = locate_mach(veh.engine_mach, mach, index[AP_ENGINE_MACH])
+    i1, t1 = locate_clamped(veh.engine_q, dynamic_pressure, index[AP_ENGINE_Q])
+    grid = veh.engine_phi
+    n = grid.size
+    i2, t2 = locate_clamped(grid, phi0, index[AP_ENGINE_PHI])
+    index[AP_ENGINE_MACH], index[AP_ENGINE_Q], index[AP_ENGINE_PHI] = i0, i1, i2
+    ct = trilinear(veh.engine, i0, t0, i1, t1, i2, t2, EN_CT)
+    target = ct + delta_ct
+    phi = min(max(phi0, 0.0), phi_max)
+    if delta_ct > 0.0:
+        j = i2 + 1
+        while j < n and phi < phi_max:
+            knot = grid[j]
+            if knot > phi_max:  # the last piece ends at phi_max, inside this segment
+                w = (phi_max - grid[j - 1]) / (knot - grid[j - 1])
+                ck, knot = trilinear(veh.engine, i0, t0, i1, t1, j - 1, w, EN_CT), phi_max
+            else:
+                ck = _engine_ct_at_knot(veh, i0, t0, i1, t1, j)
+            if knot > phi:
+                if ck <= ct:
+                    break  # C_T stops rising: more fuel gives no more thrust
+                if ck >= target:
+                    return phi + (target - ct) * (knot - phi) / (ck - ct)
+                phi, ct = knot, ck
+            j += 1
+        return phi
+    if delta_ct < 0.0:
+        j = i2 if grid[i2] < phi else i2 - 1
+        while j >= 0:
+            knot = grid[j]
+            ck = _engine_ct_at_knot(veh, i0, t0, i1, t1, j)
+            if ck >= ct:
+                break  # C_T stops falling
+            if ck <= target:
+                return max(phi + (target - ct) * (knot - phi) / (ck - ct), 0.0)
+            phi, ct = knot, ck
+            j -= 1
+        return max(phi, 0.0)
+    return phi
+
+
+@register_jitable
 def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """Specific impulse [s] at (M, q, phi); point keeps the intervals as hints."""
     index = point.index
