@@ -84,6 +84,52 @@ def phase_for(previous_phase, altitude, gnc, inertial_speed):
     return max(phase, previous_phase)
 
 
+_ASCENT, _PULL_UP, _COAST, _ABANDONED = C.PHASE_ASCENT, C.PHASE_PULL_UP, C.PHASE_COAST, C.PHASE_ABANDONED
+
+
+@kernel
+def energy_pull_up_phase(previous_phase, t, x, env, params, gnc, mark_time, mark_deficit):
+    """Latched phase under robust law 14 (GncSettings.pull_up_rule = "energy"), with its progress check.
+
+    Pull-up once the inertial speed reaches robust.minimum_pull_up_speed at or above the lowest pull-up altitude;
+    ``mark_time`` / ``mark_deficit``: the instant and the speed deficit V_min(gamma = 0) - V of the last check
+    (mark_time < 0: none yet). Returns (phase, mark_time, mark_deficit); PHASE_ABANDONED when the deficit would close only after
+    the horizon.
+    """
+    altitude = env[M.E_ALTITUDE]
+    if altitude >= gnc[C.G_H_CUTOFF]:
+        return max(_COAST, previous_phase), mark_time, mark_deficit
+    if previous_phase != C.PHASE_ASCENT:
+        return previous_phase, mark_time, mark_deficit
+    r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+    v0, v1, v2 = x[M.X_VELOCITY], x[M.X_VELOCITY + 1], x[M.X_VELOCITY + 2]
+    radius = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    speed = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    sin_gamma = (r0 * v0 + r1 * v1 + r2 * v2) / max(radius * speed, 1e-9)
+    gamma = math.asin(min(max(sin_gamma, -1.0), 1.0))
+    omega = params[M.P_OMEGA_EARTH]
+    a0, a1 = v0 + omega * r1, v1 - omega * r0  # air-relative velocity v_I - omega x r_I
+    qdyn = 0.5 * env[M.E_DENSITY] * (a0 * a0 + a1 * a1 + v2 * v2)
+    g0, g1, g2 = env[M.E_GRAVITY], env[M.E_GRAVITY + 1], env[M.E_GRAVITY + 2]
+    impulse = RB.pull_up_lift_impulse(qdyn, params[M.P_S_REF], gnc[C.G_ALPHA], env[M.E_TEMPERATURE],
+                                      math.sqrt(g0 * g0 + g1 * g1 + g2 * g2), x[M.X_MASS])
+    mu = params[M.P_MU]
+    target_radius = mu / (gnc[C.G_TARGET_SPEED] * gnc[C.G_TARGET_SPEED])  # V_circ(r_t) = sqrt(mu / r_t)
+    if speed >= RB.minimum_pull_up_speed(radius, target_radius, mu, gamma, impulse) and (
+            altitude >= gnc[C.G_PULL_UP_ALTITUDE_MIN]):
+        return _PULL_UP, mark_time, mark_deficit
+    # progress is measured on the level requirement (gamma = 0): the climb angle of the early ascent (20-30 deg)
+    # lowers V_min by kilometres per second, and its decline to the cruise angle is no loss of speed
+    deficit = RB.minimum_pull_up_speed(radius, target_radius, mu, 0.0, impulse) - speed
+    if mark_time < 0.0:
+        return _ASCENT, t, deficit
+    if t - mark_time >= gnc[C.G_PULL_UP_CHECK_PERIOD] - 1e-9:
+        if RB.cannot_reach_pull_up(deficit, mark_deficit, t - mark_time, t, gnc[C.G_PULL_UP_HORIZON]):
+            return _ABANDONED, t, deficit
+        return _ASCENT, t, deficit
+    return _ASCENT, mark_time, mark_deficit
+
+
 class Evaluation(NamedTuple):
     """Scratch of the G&C chain: one evaluation of the model (env, loads, flight state, table point) and work vectors.
 

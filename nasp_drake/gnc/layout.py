@@ -15,7 +15,10 @@ from ..runtime.layout import VectorLayout
 DEG = math.pi / 180.0
 
 PHASE_ASCENT, PHASE_PULL_UP, PHASE_COAST = 0, 1, 2
-PHASE_NAMES = ("ascent", "pull_up", "coast")
+#: robust law 14 (pull_up_rule "energy"): the ascent can no longer reach the pull-up condition before the time
+#: limit; the simulator ends the run there (termination CANNOT_REACH_TARGET), no G&C stage ever flies this phase
+PHASE_ABANDONED = 3
+PHASE_NAMES = ("ascent", "pull_up", "coast", "abandoned")
 
 N_GAMMA_NODES = 6
 N_ALPHA_NODES = 3
@@ -25,6 +28,11 @@ N_ALPHA_NODES = 3
 #: limiter, minimum-loss trim allocation). See docs/control_robustness.md.
 CONTROL_LAWS = ("thesis", "robust")
 LAW_THESIS, LAW_ROBUST = 0.0, 1.0
+
+#: values of the G_PULL_UP_RULE slot (GncSettings.pull_up_rule): the constant minimum pull-up speed of robust law 7,
+#: or the computed minimum pull-up speed with the progress check of robust law 14 (gnc.robust)
+PULL_UP_RULES = ("speed_gate", "energy")
+RULE_SPEED_GATE, RULE_ENERGY = 0.0, 1.0
 
 SETTINGS = VectorLayout("G&C settings", (
     ("k_v", 1, "1/s", "speed gain (eq 6.49)"),
@@ -75,6 +83,10 @@ SETTINGS = VectorLayout("G&C settings", (
                                                  "(robust law 10)"),
     ("update_period", 1, "s", "G&C update period, the RK4 step (section 7.2.3); robust law 13 cuts the engine "
                               "inside it"),
+    ("pull_up_rule", 1, "-", "RULE_SPEED_GATE (robust law 7) or RULE_ENERGY (robust law 14; GncSettings.pull_up_rule)"),
+    ("pull_up_altitude_min", 1, "m", "lowest altitude of a pull-up under robust law 14"),
+    ("pull_up_check_period", 1, "s", "window of robust law 14's progress check"),
+    ("pull_up_horizon", 1, "s", "time by which robust law 14 requires the pull-up condition to be reachable"),
     ("gamma_node_altitudes", N_GAMMA_NODES, "m", "altitudes of the flight-path-angle nodes (Table 5.1)"),
     ("gamma_nodes", N_GAMMA_NODES, "rad", "flight-path angles at the nodes (decision vector)"),
     ("gamma_node_derivatives", N_GAMMA_NODES, "rad/m", "slopes of the flight-path-angle spline at the nodes"),
@@ -88,7 +100,7 @@ SETTINGS = VectorLayout("G&C settings", (
  G_TARGET_INCLINATION, G_DELTA_I0, G_STEEPNESS, G_X_HALF, G_TARGET_SPEED, G_CANARD_MACH, G_CONTROL_LAW,
  G_Q_SCHEDULE_REF, G_GAIN_FLOOR, G_ALPHA_ERROR_ASCENT, G_ALPHA_ERROR_PULL_UP, G_TVC_MARGIN, G_ELEVON_TRIM_SHARE,
  G_PULL_UP_SPEED_MIN, G_ELEVON_TRIM_MAX, G_BANK_LIMIT, G_BANK_ERROR_MAX, G_VERTEX_GUARD, G_UPDATE_PERIOD,
- G_GAMMA_H, G_GAMMA, G_GAMMA_D, G_ALPHA_H, G_ALPHA, G_ALPHA_D) = SETTINGS.offsets
+ G_PULL_UP_RULE, G_PULL_UP_ALTITUDE_MIN, G_PULL_UP_CHECK_PERIOD, G_PULL_UP_HORIZON, G_GAMMA_H, G_GAMMA, G_GAMMA_D, G_ALPHA_H, G_ALPHA, G_ALPHA_D) = SETTINGS.offsets
 G_SIZE = SETTINGS.size
 
 COMMANDS = VectorLayout("G&C commands and diagnostics", (

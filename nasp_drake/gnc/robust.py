@@ -94,6 +94,27 @@ longitudinally; docs/control_robustness.md):
     optimiser can work on. In the update before the crossing the equivalence ratio is scaled by the share of
     the coming period flown below the cut-off altitude, (h_cut - h) / (hdot dt) clipped to [0, 1], so the
     engine's last impulse, and with it the payload and the apogee, move continuously with the decision.
+14. **Computed minimum pull-up speed** (:func:`minimum_pull_up_speed`, :func:`pull_up_lift_impulse`,
+    :func:`cannot_reach_pull_up`; ``GncSettings.pull_up_rule = "energy"``), the recommendation of thesis
+    section 10.2 (after the pull-up the vehicle follows "a somewhat parabolic path"; with the drag of the last two
+    phases neglected the minimum speed follows from it). Seen with law 7 on 1,000 points of Table 8.9 + 8.12:
+    361 ascents end on the time limit and 290 on the empty mass, most of them cruising below the pull-up altitude
+    or short of the constant 7.65 km/s; 123 of 150 traced never pull up at all. From the pull-up on the vehicle
+    flies an unpowered-like arc: the engine's thrust and the drag roughly cancel (the speed at cut-off is the
+    pull-up speed +0-100 m/s), so energy and angular momentum are kept, except for the pull-up lift, which does
+    no work but turns the velocity upward. Climbing out of an exponential atmosphere (scale height H) at the
+    pull-up angle of attack, the lift adds the vertical kinetic energy
+    ``(V sin gamma_e)^2 - (V sin gamma)^2 = 2 Lambda = 2 q S CL(alpha_pu) H / m`` (integral of L/m dh with
+    q = q0 exp(-dh / H)); the Kepler arc from radius r with that climb reaches r_t = r_E + 120 km when
+    ``V^2 (1 - rho^2 cos^2 gamma) + 2 rho^2 Lambda >= 2 mu (1/r - 1/r_t)``, rho = r / r_t, i.e. the minimum
+    pull-up speed ``V_min^2 = (2 mu (1/r - 1/r_t) - 2 rho^2 Lambda) / (1 - rho^2 cos^2 gamma)`` (inertial speed and
+    flight-path angle). Without lift and level it is the perigee speed of the ellipse from r to r_t
+    (2 mu r_t / (r (r + r_t)): 7.90 km/s at 50 km); the lift at 35 kPa and alpha 2.6 deg lowers it by ~150 m/s.
+    Checked against the traced pull-ups: predicted exit angle 1.5-1.8 deg against 1.7-1.9 deg measured at the
+    cut-off. The pull-up begins at or above ``pull_up_altitude_min`` (the decision's pull-up altitude then only
+    places the first alpha node), and an ascent that, at its speed gain over the last ``pull_up_check_period``,
+    would meet V_min only after ``pull_up_horizon`` (the Table 5.11 time limit) ends at once on
+    ``cannot_reach_target`` instead of cruising on to the time limit or its empty mass.
 """
 
 import math
@@ -244,3 +265,53 @@ def cutoff_fraction(altitude, climb_rate, cutoff_altitude, period):
         return 1.0
     share = (cutoff_altitude - altitude) / (climb_rate * period)
     return min(max(share, 0.0), 1.0)
+
+
+#: lift slope and zero-lift angle of the basic airframe above Mach 15 (TM-102610 CL table, tables/CL_basic.csv:
+#: CL = -0.0005 at 0 deg and 0.0316 at 4 deg at Mach 20, 0.0312 at Mach 24.2, 0.0326 at Mach 15) [1/rad], [rad]
+HYPERSONIC_LIFT_SLOPE = (0.031606 + 0.0005) / math.radians(4.0)
+HYPERSONIC_ZERO_LIFT_ALPHA = math.radians(0.0005 / 0.008027)
+#: specific gas constant of air [J/(kg K)] (US76): the scale height H = R T / g of the isothermal layer
+AIR_GAS_CONSTANT = 287.05
+
+
+@kernel
+def pull_up_lift_impulse(dynamic_pressure, s_ref, alpha_pull_up, temperature, gravity, mass):
+    """2 Lambda = 2 q S CL(alpha_pull_up) H / m [m^2/s^2], H = R T / g (robust law 14).
+
+    The vertical kinetic energy per unit mass that the lift at the pull-up angle of attack adds while the vehicle
+    climbs out of the atmosphere: the integral of L / m over altitude with q = q0 exp(-(h - h0) / H). No lift, no
+    impulse, below the zero-lift angle.
+    """
+    lift_coefficient = max(HYPERSONIC_LIFT_SLOPE * (alpha_pull_up - HYPERSONIC_ZERO_LIFT_ALPHA), 0.0)
+    scale_height = AIR_GAS_CONSTANT * temperature / max(gravity, 1e-6)
+    return 2.0 * dynamic_pressure * s_ref * lift_coefficient * scale_height / max(mass, 1e-6)
+
+
+@kernel
+def minimum_pull_up_speed(radius, target_radius, mu, flight_path_angle, lift_impulse):
+    """Smallest inertial speed [m/s] from which the pull-up and its coast reach ``target_radius`` (robust law 14).
+
+    Kepler arc (energy and angular momentum kept from the pull-up on) with the vertical kinetic energy
+    ``lift_impulse`` (2 Lambda, :func:`pull_up_lift_impulse`) added:
+    V_min^2 = (2 mu (1/r - 1/r_t) - rho^2 2 Lambda) / (1 - rho^2 cos^2 gamma), rho = r / r_t; 0 at or above r_t or
+    where the lift alone would do.
+    """
+    if radius >= target_radius:
+        return 0.0
+    rho2 = (radius / target_radius) ** 2
+    need = 2.0 * mu * (1.0 / radius - 1.0 / target_radius) - rho2 * lift_impulse
+    if need <= 0.0:
+        return 0.0
+    cg = math.cos(flight_path_angle)
+    return math.sqrt(need / (1.0 - rho2 * cg * cg))
+
+
+@kernel
+def cannot_reach_pull_up(deficit, deficit_before, period, time, horizon):
+    """True when a speed ``deficit`` [m/s] (V_min - V) that shrank from ``deficit_before`` over the last ``period``
+    [s] would, at that rate, close only after ``horizon`` [s] (robust law 14's progress check)."""
+    if deficit <= 0.0:
+        return False
+    rate = (deficit_before - deficit) / period
+    return rate * (horizon - time) < deficit

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import mission
-from .layout import (CONTROL_LAWS, DEG, G_BANK_ERROR_MAX, G_BANK_LIMIT, G_VERTEX_GUARD, LAW_ROBUST, LAW_THESIS,
+from .layout import (CONTROL_LAWS, DEG, G_PULL_UP_ALTITUDE_MIN, G_PULL_UP_CHECK_PERIOD, G_PULL_UP_HORIZON,
+                     G_PULL_UP_RULE, PULL_UP_RULES, RULE_ENERGY, RULE_SPEED_GATE, G_BANK_ERROR_MAX, G_BANK_LIMIT, G_VERTEX_GUARD, LAW_ROBUST, LAW_THESIS,
                      N_ALPHA_NODES, N_GAMMA_NODES, G_ALPHA, G_ALPHA_D, G_ALPHA_ERROR_ASCENT, G_ALPHA_ERROR_PULL_UP,
                      G_ALPHA_H, G_ALPHA_MAX, G_ALPHA_MIN, G_CANARD_LIMIT, G_CANARD_MACH, G_CONTROL_LAW, G_DELTA_I0,
                      G_ELEVON_LIMIT, G_ELEVON_TRIM_MAX, G_ELEVON_TRIM_SHARE, G_GAIN_FLOOR, G_GAMMA, G_GAMMA_D,
@@ -63,10 +64,25 @@ class GncSettings:
     bank_error_max: float = 1.0 * DEG  # [rad] largest bank_cmd - bank (robust law 9)
     vertex_heading_sensitivity: float = 5.5  # [rad/rad] d(chi_ref)/d(latitude) beyond which the heading law hands over (law 10)
     update_period: float = 0.1  # [s] G&C update period = RK4 step (section 7.2.3); the cut-off of law 13 lies inside it
+    # when the pull-up begins (robust law only): "speed_gate" (default) = at the pull-up altitude once the inertial
+    # speed reaches the constant pull_up_speed_min (law 7); "energy" = robust law 14 (gnc.robust): at or above
+    # pull_up_altitude_min once the inertial speed reaches the minimum pull-up speed computed from the state (the
+    # Kepler coast from the pull-up to 120 km with the climb the pull-up lift adds, thesis section 10.2), and the
+    # ascent ends (termination "cannot_reach_target") once, at its speed gain over the last
+    # pull_up_check_period, it would meet that speed only after pull_up_horizon; the decision's pull-up altitude
+    # then only places the first alpha node
+    pull_up_rule: str = "speed_gate"
+    pull_up_altitude_min: float = 40.0e3  # [m] no pull-up below (law 14): the last climb node of Table 5.1
+    pull_up_check_period: float = 100.0  # [s] window of the speed-gain estimate of law 14's progress check
+    pull_up_horizon: float = mission.MISSION.limits.duration_max_s  # [s] Table 5.11 time limit (law 14)
 
     def __post_init__(self):
         if self.control_law not in CONTROL_LAWS:
             raise ValueError(f"control_law must be one of {', '.join(CONTROL_LAWS)}; got {self.control_law!r}")
+        if self.pull_up_rule not in PULL_UP_RULES:
+            raise ValueError(f"pull_up_rule must be one of {', '.join(PULL_UP_RULES)}; got {self.pull_up_rule!r}")
+        if self.pull_up_rule != "speed_gate" and self.control_law != "robust":
+            raise ValueError("pull_up_rule 'energy' is a robust law: it needs control_law = 'robust'")
 
 
 def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cutoff_altitude, phi_max,
@@ -105,6 +121,10 @@ def pack(settings: GncSettings, gamma_nodes, alpha_nodes, pull_up_altitude, cuto
     g[G_BANK_LIMIT], g[G_BANK_ERROR_MAX] = s.bank_limit, s.bank_error_max
     g[G_VERTEX_GUARD] = s.vertex_heading_sensitivity
     g[G_UPDATE_PERIOD] = s.update_period
+    g[G_PULL_UP_RULE] = RULE_ENERGY if s.pull_up_rule == "energy" else RULE_SPEED_GATE
+    g[G_PULL_UP_ALTITUDE_MIN] = s.pull_up_altitude_min
+    g[G_PULL_UP_CHECK_PERIOD] = s.pull_up_check_period
+    g[G_PULL_UP_HORIZON] = s.pull_up_horizon
     gamma_nodes = np.asarray(gamma_nodes, dtype=float)
     alpha_nodes = np.asarray(alpha_nodes, dtype=float)
     if gamma_nodes.shape != (N_GAMMA_NODES,) or alpha_nodes.shape != (N_ALPHA_NODES,):

@@ -18,6 +18,10 @@ ALPHA_BELOW_MINIMUM = 5
 ALPHA_ABOVE_MAXIMUM = 6
 NON_FINITE_STATE = 7
 APOGEE_BELOW_TARGET = 8
+#: robust law 14 (GncSettings.pull_up_rule = "energy"): the guidance found that the ascent, at its current speed
+#: gain, would reach its computed minimum pull-up speed only after the time limit; set by the simulator from the
+#: G&C phase (layout.PHASE_ABANDONED), never by termination_code (which sees the state only)
+CANNOT_REACH_TARGET = 9
 
 REASONS = {
     RUNNING: "running",
@@ -29,6 +33,7 @@ REASONS = {
     ALPHA_ABOVE_MAXIMUM: "alpha_above_maximum",
     NON_FINITE_STATE: "non_finite_state",
     APOGEE_BELOW_TARGET: "apogee_below_target",
+    CANNOT_REACH_TARGET: "cannot_reach_target",
 }
 
 #: Falling back (inertial radial velocity r . v < 0) above this altitude ends an ascent: the vehicle has

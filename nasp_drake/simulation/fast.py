@@ -26,11 +26,11 @@ from ..runtime.jit import copy_into, copy_into_row, entry_kernel, kernel
 
 from ..model import budget as B
 from ..gnc import layout as C
-from ..gnc.chain import gnc_update, new_evaluation, phase_for
+from ..gnc.chain import energy_pull_up_phase, gnc_update, new_evaluation, phase_for
 from ..model.vehicle import bundle as V
 from ..model.vehicle import model as M
 from .integrator import rk4_combine, rk4_stage_state
-from ..outcome.termination import RUNNING, termination_code
+from ..outcome.termination import CANNOT_REACH_TARGET, RUNNING, termination_code
 
 # log row layout
 LOG_T = 0
@@ -227,14 +227,26 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
     steps = 0
     k_log = 0
     t = 0.0
+    energy_rule = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY
+    mark_time, mark_deficit = -1.0, 0.0  # robust law 14's progress check (chain.energy_pull_up_phase)
     for i in range(n_steps):
         if i % steps_per_update == 0:
             # ev holds the post-step evaluation at (x, u_applied): the instant's own when u_applied == u
             evaluated = unbiased and i > 0
             if not evaluated:
                 M.environment_kernel(x, params, env)
-            phase = phase_for(phase, env[M.E_ALTITUDE], gnc, math.sqrt(x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2
-                                                                      + x[M.X_VELOCITY + 2] ** 2))
+            if energy_rule:
+                phase, mark_time, mark_deficit = energy_pull_up_phase(phase, t, x, env, params, gnc, mark_time,
+                                                                      mark_deficit)
+                if phase == C.PHASE_ABANDONED:  # robust law 14: the pull-up speed is out of reach
+                    code = CANNOT_REACH_TARGET
+                    if i > 0:
+                        _log_row(log, k_log, t, x, u, cmd, budget)
+                        k_log += 1
+                    break
+            else:
+                phase = phase_for(phase, env[M.E_ALTITUDE], gnc, math.sqrt(
+                    x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2 + x[M.X_VELOCITY + 2] ** 2))
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
             copy_into(u, u_new)
             for k in range(u.shape[0]):

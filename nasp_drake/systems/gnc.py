@@ -85,6 +85,9 @@ class PhaseManager(LeafSystem):
         super().__init__()
         self._params = np.asarray(params, dtype=float).copy()
         self._gnc = np.asarray(gnc, dtype=float).copy()
+        if self._gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and self._gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY:
+            raise NotImplementedError("pull_up_rule 'energy' (robust law 14) runs on the fast path only "
+                                      "(simulation.evaluate); the Drake Diagram flies the speed gate")
         self._state_port = self.DeclareVectorInputPort("state", M.X_SIZE)
         self._phase_state = self.DeclareDiscreteState(1)
         self._phase_for = entry_point(chain.phase_for, 0, 0.0, self._gnc, 0.0)
