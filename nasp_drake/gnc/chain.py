@@ -130,6 +130,47 @@ def energy_pull_up_phase(previous_phase, t, x, env, params, gnc, mark_time, mark
     return _ASCENT, mark_time, mark_deficit
 
 
+@kernel
+def pull_up_share(t, x, u_held, phase, params, gnc, veh, ev):
+    """Robust law 16: the share of the coming update period flown after the switch to the pull-up, in [0, 1).
+
+    The pull-up begins at the first update above the pull-up altitude with law 7's minimum speed reached
+    (thesis Fig 6.9), so the switch moves in whole periods as a decision changes, and the alpha command's step
+    to the pull-up node and the gains of eq 6.50b with it. In the last ascent update before the switch its
+    instant is located inside the coming period, tau = the later of (h_pull_up - h) / hdot and
+    (V_min - V) / Vdot (inertial speed, Vdot from the model at the held commands), and that update's commands
+    are those of the ascent and of the pull-up chain blended by 1 - tau / period (:func:`blend_pull_up`), as
+    law 13 does for the cut-off; 0 where the switch is not inside the coming period. The speed gate of law 7
+    only (law 14 decides otherwise). ``ev`` is scratch (its model evaluation is overwritten).
+    """
+    if phase != C.PHASE_ASCENT or gnc[C.G_CONTROL_LAW] != C.LAW_ROBUST or gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY:
+        return 0.0
+    r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+    v0, v1, v2 = x[M.X_VELOCITY], x[M.X_VELOCITY + 1], x[M.X_VELOCITY + 2]
+    radius = math.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2)
+    altitude = radius - params[M.P_R_EARTH]
+    period = gnc[C.G_UPDATE_PERIOD]
+    tau = 0.0
+    if altitude < gnc[C.G_H_PULL_UP]:
+        climb = (r0 * v0 + r1 * v1 + r2 * v2) / radius  # the radial speed: the Earth's rotation adds none
+        if climb <= 0.0:
+            return 0.0
+        tau = (gnc[C.G_H_PULL_UP] - altitude) / climb
+        if tau >= period:
+            return 0.0
+    speed = math.sqrt(v0 ** 2 + v1 ** 2 + v2 ** 2)
+    if not RB.pull_up_allowed(speed, gnc[C.G_PULL_UP_SPEED_MIN]):
+        M.environment_kernel(x, params, ev.env)
+        M.plant_derivatives(x, u_held, ev.env, params, veh, ev.point, ev.loads, ev.xdot)
+        rate = (v0 * ev.xdot[M.X_VELOCITY] + v1 * ev.xdot[M.X_VELOCITY + 1] + v2 * ev.xdot[M.X_VELOCITY + 2]) / speed
+        if rate <= 0.0:
+            return 0.0
+        tau = max(tau, (gnc[C.G_PULL_UP_SPEED_MIN] - speed) / rate)
+        if tau >= period:
+            return 0.0
+    return 1.0 - tau / period
+
+
 class Evaluation(NamedTuple):
     """Scratch of the G&C chain: one evaluation of the model (env, loads, flight state, table point) and work vectors.
 
@@ -146,6 +187,9 @@ class Evaluation(NamedTuple):
     c_a: np.ndarray  # (layout.C_SIZE) commands between stages
     c_b: np.ndarray
     solve: SolveScratch  # the INDI solve of the surface / RCS stage
+    u_c: np.ndarray  # (model.U_SIZE) the pull-up chain's commands of a blended update (robust law 16)
+    c_c: np.ndarray  # (layout.C_SIZE) and its commands
+    xdot: np.ndarray  # (model.X_SIZE) the state derivative law 16 predicts the speed from
 
 
 W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
@@ -156,7 +200,8 @@ def new_evaluation():
     """A fresh :class:`Evaluation` scratch."""
     return Evaluation(np.zeros(M.E_SIZE), np.zeros(M.L_SIZE), np.zeros(FS_SIZE), V.new_aero_point_kernel(),
                       np.zeros((W_SIZE, 3)), np.zeros(M.U_SIZE), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
-                      np.zeros(C.C_SIZE), new_solve_scratch())
+                      np.zeros(C.C_SIZE), new_solve_scratch(), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
+                      np.zeros(M.X_SIZE))
 
 
 @kernel
@@ -677,3 +722,13 @@ def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
     stage_attitude_guidance_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_a, c_b)
     stage_rates_core(t, x, u_a, c_b, phase, ev, params, gnc, veh, u_b, c_a)
     stage_deflections_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_new, cmd)
+
+
+@entry_kernel
+def blend_pull_up(t, x, u_held, share, params, gnc, veh, ev, u_new):
+    """Robust law 16 (:func:`pull_up_share`): ``u_new``, the ascent chain's commands of this update, moved by
+    ``share`` toward those the pull-up chain gives from the same held commands (the whole chain of
+    :func:`gnc_update` in the pull-up phase, into ev.u_c); the commands vector stays the ascent's."""
+    gnc_update(t, x, u_held, C.PHASE_PULL_UP, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+    for k in range(u_new.shape[0]):
+        u_new[k] = u_new[k] + share * (ev.u_c[k] - u_new[k])

@@ -115,6 +115,8 @@ class _GncStage(LeafSystem):
     _kernel = None
     #: the first stage of the chain reads the held actuator vector instead of a stage's signals
     _reads_held_actuators = False
+    #: the last stage blends in the pull-up chain where the pull-up begins inside the coming period (law 16)
+    _blends_pull_up = False
 
     def __init__(self, vehicle: VehicleData, params, gnc):
         super().__init__()
@@ -130,6 +132,12 @@ class _GncStage(LeafSystem):
         else:
             self._signals_in = self.DeclareAbstractInputPort("signals_in", AbstractValue.Make(GncSignals()))
         u, c = np.zeros(M.U_SIZE), np.zeros(C.C_SIZE)
+        if self._blends_pull_up:
+            self._held = self.DeclareVectorInputPort("held_actuators", M.U_SIZE)
+            self._share = entry_point(chain.pull_up_share, 0.0, np.zeros(M.X_SIZE), u, 0, self._params, self._gnc,
+                                      self._bundle, self._evaluation)
+            self._blend = entry_point(chain.blend_pull_up, 0.0, np.zeros(M.X_SIZE), u, 0.5, self._params, self._gnc,
+                                      self._bundle, self._evaluation, u)
         self._stage = entry_point(type(self)._kernel, 0.0, np.zeros(M.X_SIZE), u, c, 0, self._params, self._gnc,
                                   self._bundle, self._evaluation, u, c)
         self._signals = self.DeclareAbstractOutputPort(
@@ -147,8 +155,16 @@ class _GncStage(LeafSystem):
         else:
             signals_in = self._signals_in.Eval(context)
             u_in, cmd_in = signals_in.actuators, signals_in.commands
-        self._stage(context.get_time(), self._state.Eval(context), u_in, cmd_in, int(self._phase.Eval(context)[0]),
-                    self._params, self._gnc, self._bundle, self._evaluation, out.actuators, out.commands)
+        x, phase = self._state.Eval(context), int(self._phase.Eval(context)[0])
+        self._stage(context.get_time(), x, u_in, cmd_in, phase, self._params, self._gnc, self._bundle,
+                    self._evaluation, out.actuators, out.commands)
+        if self._blends_pull_up:
+            held = self._held.Eval(context)
+            share = self._share(context.get_time(), x, held, phase, self._params, self._gnc, self._bundle,
+                                self._evaluation)
+            if share > 0.0:
+                self._blend(context.get_time(), x, held, share, self._params, self._gnc, self._bundle,
+                            self._evaluation, out.actuators)
 
     def _calc_actuators(self, context, output: BasicVector):
         output.SetFromVector(self._signals.Eval(context).actuators)
@@ -177,6 +193,7 @@ class AttitudeControl(_GncStage):
     """Body rates by NDI (eqs 6.23-6.27), then elevons and rudder by INDI (eqs 6.28-6.34, 6.43) or RCS moment
     coefficients in the coast (6.44-6.46), on one evaluation of the model (the design card's attitude control)."""
     _kernel = staticmethod(chain.stage_attitude_control)
+    _blends_pull_up = True
 
 
 STAGES = (ThrottleGuidance, TrimControl, AttitudeGuidance, AttitudeControl)

@@ -1,0 +1,82 @@
+"""Payload, node error and apogee margin are continuous in the decision vector (the smooth problem a local
+optimiser needs): along every coordinate line through a committed selection, decisions 1e-4 of the
+parameter's range apart.
+
+What is asserted is the size of a *jump*: a step of a line's first differences away from their median
+(a discontinuity of J shows there as J; the smooth slope of the objective does not). Limits: 1 kg of payload,
+1e-3 deg of node error, and 100 m of apogee margin (about 0.4 kg: 1 kg of propellant at 450 s changes a
+60 t vehicle's speed at 120 km by 0.074 m/s, which moves the apogee by about 240 m). The first differences
+themselves are also at most 1 kg except where the line's own slope is steeper (gamma_5 of the t0 = 0
+selection: 2.1 kg per 1e-4 of its 0.5 deg range, 42 t per deg). Sources of the jumps the laws remove:
+robust laws 13 (engine cut-off), 15 (throttle across the stoichiometric kink) and 16 (pull-up switch inside
+the step), docs/control_robustness.md.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nasp_drake.campaign.pareto import feasible_mask
+from nasp_drake.campaign.problem import resolve_bounds
+from nasp_drake.gnc.decision import Decision
+from nasp_drake.simulation.evaluate import evaluate_batch
+from nasp_drake.simulation.scenario import AscentScenario
+
+ROOT = Path(__file__).resolve().parents[1] / "results" / "launch_window"
+STEPS = 7  # decisions per line
+
+
+def _selection(t0):
+    """The report's selection at t0, or (no selection within the tolerances there) the run's most accurate
+    feasible ascent (smallest |node error|), from its last generation and refinement points."""
+    run = ROOT / "runs" / f"t0_{t0}s" / "seed_100"
+    meta = json.loads((run / "run.json").read_text())
+    names = meta["decision_names"]
+    selected = pd.read_csv(ROOT / "report" / "selected.csv").query("launch_time_s == @t0")
+    if len(selected):
+        row = selected.iloc[0]
+    else:
+        parts = [pd.read_csv(p) for p in sorted(run.glob("generations/gen_*.csv")) + sorted(run.glob("refine_*.csv"))]
+        pool = pd.concat(parts, ignore_index=True)
+        pool = pool[feasible_mask(pool)]
+        row = pool.loc[pool["node_error_deg"].abs().idxmin()]
+    return np.array(row[names], dtype=float), names, AscentScenario.from_record(meta["scenario"]), bool(meta["lateral"])
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    from nasp_drake.model.vehicle.data import load_vehicle
+    return load_vehicle()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("t0", [0, 3600])
+def test_payload_node_error_and_apogee_margin_have_no_jumps_along_any_coordinate_line(vehicle, t0):
+    x0, names, scenario, lateral = _selection(t0)
+    _, lo, hi = resolve_bounds("table-8.9", lateral)
+    span = hi - lo
+    points, lines = [], []
+    for j, name in enumerate(names):
+        for k in range(STEPS):
+            x = x0.copy()
+            x[j] += (k - STEPS // 2) * 1e-4 * span[j]
+            points.append(Decision.from_vector(x, lateral=lateral))
+        lines.append(name)
+    results = evaluate_batch(points, scenario, vehicle, lateral=lateral)
+    report = []
+    for j, name in enumerate(lines):
+        rs = results[j * STEPS:(j + 1) * STEPS]
+        assert all(r.termination_reason == "target_altitude_reached" and not r.failed for r in rs), name
+        for what, values, limit in (("payload_kg", [r.payload_kg for r in rs], 1.0),
+                                    ("node_error_deg", [r.node_error_deg for r in rs], 1e-3),
+                                    ("apogee_margin_m", [r.apogee_margin_m for r in rs], 100.0)):
+            d1 = np.diff(values)
+            jump = float(np.abs(d1 - np.median(d1)).max())
+            report.append((name, what, jump, float(np.abs(d1).max())))
+            assert jump <= limit, (name, what, jump, np.round(values, 4))
+    # first differences within the same limits wherever the line's own slope allows it
+    steep = {name for name, what, jump, d1max in report if what == "payload_kg" and d1max > 1.0}
+    assert len(steep) <= 2, steep
