@@ -278,8 +278,9 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
         cd += V.canard_value(veh, point, V.CA_CD)
         cl += V.canard_value(veh, point, V.CA_CL)
         cm += V.canard_value(veh, point, V.CA_CM)
-    _, _, _, _, m_pitch, _ = A.aero_forces_moments_scalar(cd, 0.0, cl, 0.0, cm, 0.0, qdyn, alpha, loads[M.L_BETA],
-                                                          s_ref, b_ref, c_ref, x_cg)
+    cos_a, sin_a, cos_b, sin_b = V.alpha_beta_trig(point, alpha, loads[M.L_BETA])  # the loads' evaluation's
+    _, _, _, _, m_pitch, _ = A.aero_forces_moments_trig(cd, 0.0, cl, 0.0, cm, 0.0, qdyn, cos_a, sin_a, cos_b, sin_b,
+                                                        s_ref, b_ref, c_ref, x_cg)
     p, r = x[M.X_RATE], x[M.X_RATE + 2]
     gyro = (loads[M.L_IZZ] - loads[M.L_IXX]) * p * r
     if use_canard:

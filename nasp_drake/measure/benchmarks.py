@@ -12,7 +12,7 @@ import numpy as np
 
 from ..model import budget as B
 from ..runtime.jit import copy_into, kernel
-from ..simulation.fast import plant_step
+from ..simulation.fast import evaluate_at, plant_step
 from ..model.vehicle import aerodynamics as A
 from ..model.vehicle import bundle as V
 
@@ -58,7 +58,15 @@ def plant_replay(states, actuators, dt, params, veh, termination_limits, work, x
     check); no G&C. The cost any closed-loop ascent of this model and integrator pays per step."""
     acc = 0
     for i in range(states.shape[0]):
+        # the loop's post-step evaluation is at the next logged state (bit for bit, as flown); plant_step expects an
+        # evaluation at x, as the loop leaves it
+        fresh = i == 0
+        for k in range(x.shape[0]):
+            if x[k] != states[i, k]:
+                fresh = True
         copy_into(x, states[i])
+        if fresh:
+            evaluate_at(x, actuators[i], params, veh, env, point, loads)
         acc += plant_step(x, actuators[i], (i + 1) * dt, dt, params, veh, work, x_new, env, point, loads, budget,
                           termination_limits)
     return acc

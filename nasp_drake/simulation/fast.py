@@ -90,14 +90,18 @@ def state_derivative(x, u, params, veh, env, point, loads, out):
 
 
 @kernel
-def rk4_step(x, u, dt, params, veh, work, x_new, budget):
+def rk4_step(x, u, dt, params, veh, work, x_new, budget, env_x, point_x, loads_x):
     """One classical RK4 step of the plant with the actuators u held (work: a StepScratch); the delta-V
-    budget integrals ``budget`` (budget.B_*) advance with the same stages and weights."""
+    budget integrals ``budget`` (budget.B_*) advance with the same stages and weights.
+
+    ``env_x``, ``point_x`` and ``loads_x`` hold an evaluation of the model at x with any actuators (the
+    post-step evaluation of the last step, or the G&C chain's): the first stage takes the environment and
+    the air data from it (the same arithmetic on the same state) and leaves its own loads there."""
     k1, k2, k3, k4, xs = work.k[0], work.k[1], work.k[2], work.k[3], work.xs
     env, point, loads, kb = work.env, work.point, work.loads, work.kb
     omega = params[M.P_OMEGA_EARTH]
-    state_derivative(x, u, params, veh, env, point, loads, k1)
-    B.budget_rates(x, env, loads, omega, kb[0])
+    M.plant_derivatives_at_air_data(x, u, env_x, params, veh, point_x, loads_x, k1)
+    B.budget_rates(x, env_x, loads_x, omega, kb[0])
     rk4_stage_state(x, k1, 0.5 * dt, xs)
     state_derivative(xs, u, params, veh, env, point, loads, k2)
     B.budget_rates(xs, env, loads, omega, kb[1])
@@ -116,12 +120,23 @@ def plant_step(x, u, t_new, dt, params, veh, work, x_new, env, point, loads, bud
     """One step of the plant: RK4 with the actuators u held (x advanced in place, the delta-V budget with it), then
     the post-step evaluation at the new state (environment and loads into env/loads, the table point located)
     and its termination check at t_new; returns the termination code. The loops of both simulators and the
-    benchmark's plant floor step the plant through this one kernel."""
-    rk4_step(x, u, dt, params, veh, work, x_new, budget)
+    benchmark's plant floor step the plant through this one kernel.
+
+    On entry env, point and loads hold an evaluation of the model at x with any actuators (the last step's
+    post-step evaluation, the G&C chain's, or :func:`evaluate_at`'s before the first step): the first RK4
+    stage reuses its environment and air data."""
+    rk4_step(x, u, dt, params, veh, work, x_new, budget, env, point, loads)
     copy_into(x, x_new)
     M.environment_kernel(x, params, env)
     M.vehicle_loads(x, u, env, params, veh, point, loads)
     return termination_code(t_new, x, env[M.E_ALTITUDE], loads[M.L_ALPHA], termination_limits)
+
+
+@kernel
+def evaluate_at(x, u, params, veh, env, point, loads):
+    """The model at (x, u) into env, point and loads: what :func:`plant_step` expects there before a first step."""
+    M.environment_kernel(x, params, env)
+    M.vehicle_loads(x, u, env, params, veh, point, loads)
 
 
 @njit(cache=True)
@@ -148,6 +163,7 @@ def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_eve
     k_log = 1
     code = RUNNING
     steps = 0
+    evaluate_at(x, u, params, veh, env, point, loads)
     for i in range(n_steps):
         steps += 1
         t = steps * dt
@@ -229,7 +245,8 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
     t = 0.0
     for i in range(n_steps):
         if i % steps_per_update == 0:
-            # ev holds the post-step evaluation at (x, u_applied): the instant's own when u_applied == u
+            # ev holds the post-step evaluation at (x, u_applied): the instant's own when u_applied == u. Either way
+            # ev is an evaluation at x when plant_step begins (its first RK4 stage reuses the state's part)
             evaluated = unbiased and i > 0
             if not evaluated:
                 M.environment_kernel(x, params, env)

@@ -45,6 +45,12 @@ def aero_partial_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon
     Angles in rad; p_hat = p b / 2V etc. The sums are those of the per-table build-up, term by term.
     """
     point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder)
+    aero_partial_sums(veh, point, beta, p_hat, q_hat, r_hat)
+
+
+@kernel
+def aero_partial_sums(veh, point, beta, p_hat, q_hat, r_hat):
+    """The sums of :func:`aero_partial_coefficients` at the point's located coordinates, into point.partial."""
     el, er, ru = S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER
     cd = basic_value(veh, point, BASIC_CD) + surface_value(veh, point, el, SC_CD) \
         + surface_value(veh, point, er, SC_CD) + surface_value(veh, point, ru, SC_CD)
@@ -105,11 +111,18 @@ def aero_coefficients(veh, point, mach, alpha, beta, elevon_left, elevon_right, 
 @register_jitable
 def aero_forces_moments_scalar(cd, cy, cl, croll, cm, cn, dynamic_pressure, alpha, beta, s_ref, b_ref, c_ref, x_cg):
     """:func:`aero_forces_moments` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
+    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
+    return aero_forces_moments_trig(cd, cy, cl, croll, cm, cn, dynamic_pressure, ca, sa, cb, sb, s_ref, b_ref, c_ref,
+                                    x_cg)
+
+
+@register_jitable
+def aero_forces_moments_trig(cd, cy, cl, croll, cm, cn, dynamic_pressure, ca, sa, cb, sb, s_ref, b_ref, c_ref, x_cg):
+    """:func:`aero_forces_moments_scalar` given the cosines and sines of alpha (ca, sa) and beta (cb, sb)."""
     qs = dynamic_pressure * s_ref
     fa0 = -cd * qs
     fa1 = cy * qs
     fa2 = -cl * qs
-    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
     # C_B_A = C_A_B^T with C_A_B of eq 3.18
     f0 = ca * cb * fa0 - ca * sb * fa1 - sa * fa2
     f1 = sb * fa0 + cb * fa1

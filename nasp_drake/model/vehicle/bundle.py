@@ -67,6 +67,11 @@ _PHI_MODE = AXIS_RULES["equivalence_ratio"][2]
 #: located coordinates of an evaluation (AeroPoint.index / weight / coord)
 (AP_MACH, AP_ALPHA, AP_ELEVON_LEFT, AP_ELEVON_RIGHT, AP_RUDDER, AP_CANARD_MACH, AP_CANARD_DELTA, AP_CANARD_ALPHA,
  AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = range(15)
+#: values an evaluation reuses where their argument has not changed (AeroPoint.memo): the cosine and sine of the
+#: angle of attack, the sideslip and the thrust elevation, each beside the angle it was computed at (NaN: none)
+#: angle, then the normalised body rates p b / 2V, q c / 2V, r b / 2V of the point's air data (model.aero_point_loads)
+(MEMO_ALPHA, MEMO_COS_ALPHA, MEMO_SIN_ALPHA, MEMO_BETA, MEMO_COS_BETA, MEMO_SIN_BETA, MEMO_ELEVATION,
+ MEMO_COS_ELEVATION, MEMO_SIN_ELEVATION, MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, MEMO_SIZE) = range(13)
 
 
 class VehicleBundle(NamedTuple):
@@ -99,16 +104,19 @@ class AeroPoint(NamedTuple):
     weight: np.ndarray  # (AP_SIZE): its weight t
     coord: np.ndarray  # (AP_SIZE): the coordinate it was located at
     partial: np.ndarray  # (layout.COEFF_SIZE): coefficient sums before the canard terms
+    memo: np.ndarray  # (MEMO_SIZE): trigonometry of the last evaluated angles (MEMO_*)
 
 
 def new_aero_point() -> AeroPoint:
     """A fresh scratch (coordinates NaN: nothing located yet)."""
-    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE))
+    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE),
+                    np.full(MEMO_SIZE, np.nan))
 
 
 @njit(cache=True)
 def new_aero_point_kernel():
-    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE))
+    return AeroPoint(np.zeros(AP_SIZE, dtype=np.int64), np.zeros(AP_SIZE), np.full(AP_SIZE, np.nan), np.zeros(COEFF_SIZE),
+                    np.full(MEMO_SIZE, np.nan))
 
 
 # ------------------------------------------------------------------ building
@@ -211,19 +219,36 @@ def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
 
 @register_jitable
 def point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder):
-    """Locate the shared Mach, alpha and the three surface deflections (5 interval searches)."""
+    """Locate the shared Mach, alpha and the three surface deflections (up to 5 interval searches)."""
+    point_locate_air(veh, point, mach, alpha)
+    point_locate_surfaces(veh, point, elevon_left, elevon_right, rudder)
+
+
+@register_jitable
+def point_locate_air(veh, point, mach, alpha):
+    """Locate the shared Mach and alpha (the state's coordinates)."""
     index, weight, coord = point.index, point.weight, point.coord
     # the last evaluation's intervals are tried first (a step moves little); the result is the search's
     i, t = locate_mach(veh.mach, mach, index[AP_MACH])
     index[AP_MACH], weight[AP_MACH], coord[AP_MACH] = i, t, mach
     i, t = locate_alpha(veh.alpha, alpha, index[AP_ALPHA])
     index[AP_ALPHA], weight[AP_ALPHA], coord[AP_ALPHA] = i, t, alpha
-    i, t = locate_clamped(veh.delta, elevon_left, index[AP_ELEVON_LEFT])
-    index[AP_ELEVON_LEFT], weight[AP_ELEVON_LEFT], coord[AP_ELEVON_LEFT] = i, t, elevon_left
-    i, t = locate_clamped(veh.delta, elevon_right, index[AP_ELEVON_RIGHT])
-    index[AP_ELEVON_RIGHT], weight[AP_ELEVON_RIGHT], coord[AP_ELEVON_RIGHT] = i, t, elevon_right
-    i, t = locate_clamped(veh.delta, rudder, index[AP_RUDDER])
-    index[AP_RUDDER], weight[AP_RUDDER], coord[AP_RUDDER] = i, t, rudder
+
+
+@register_jitable
+def point_locate_surfaces(veh, point, elevon_left, elevon_right, rudder):
+    """Locate the three surface deflections, each unless already located there (the actuators are held over a
+    step: its RK4 stages locate them once)."""
+    index, weight, coord = point.index, point.weight, point.coord
+    if coord[AP_ELEVON_LEFT] != elevon_left:
+        i, t = locate_clamped(veh.delta, elevon_left, index[AP_ELEVON_LEFT])
+        index[AP_ELEVON_LEFT], weight[AP_ELEVON_LEFT], coord[AP_ELEVON_LEFT] = i, t, elevon_left
+    if coord[AP_ELEVON_RIGHT] != elevon_right:
+        i, t = locate_clamped(veh.delta, elevon_right, index[AP_ELEVON_RIGHT])
+        index[AP_ELEVON_RIGHT], weight[AP_ELEVON_RIGHT], coord[AP_ELEVON_RIGHT] = i, t, elevon_right
+    if coord[AP_RUDDER] != rudder:
+        i, t = locate_clamped(veh.delta, rudder, index[AP_RUDDER])
+        index[AP_RUDDER], weight[AP_RUDDER], coord[AP_RUDDER] = i, t, rudder
 
 
 @register_jitable
@@ -239,6 +264,30 @@ def point_locate_canard(veh, point, mach, canard, alpha):
     if coord[AP_CANARD_ALPHA] != alpha:
         i, t = locate_alpha(veh.canard_alpha, alpha, index[AP_CANARD_ALPHA])
         index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], coord[AP_CANARD_ALPHA] = i, t, alpha
+
+
+@register_jitable
+def alpha_beta_trig(point, alpha, beta):
+    """(cos alpha, sin alpha, cos beta, sin beta), computed only where alpha or beta differ from the last call's
+    on this point (the same calls on the same angles: the same bits). Every evaluation at one state has one
+    alpha and beta: the post-step evaluation, the G&C chain's re-evaluations and its trim share them."""
+    memo = point.memo
+    if memo[MEMO_ALPHA] != alpha:
+        memo[MEMO_ALPHA], memo[MEMO_COS_ALPHA], memo[MEMO_SIN_ALPHA] = alpha, np.cos(alpha), np.sin(alpha)
+    if memo[MEMO_BETA] != beta:
+        memo[MEMO_BETA], memo[MEMO_COS_BETA], memo[MEMO_SIN_BETA] = beta, np.cos(beta), np.sin(beta)
+    return memo[MEMO_COS_ALPHA], memo[MEMO_SIN_ALPHA], memo[MEMO_COS_BETA], memo[MEMO_SIN_BETA]
+
+
+@register_jitable
+def elevation_trig(point, elevation):
+    """(cos, sin) of the thrust elevation, computed only where it differs from the last call's on this point:
+    the actuators are held over a step, so its four RK4 stages and the post-step evaluation share them."""
+    memo = point.memo
+    if memo[MEMO_ELEVATION] != elevation:
+        memo[MEMO_ELEVATION], memo[MEMO_COS_ELEVATION], memo[MEMO_SIN_ELEVATION] = (elevation, np.cos(elevation),
+                                                                                  np.sin(elevation))
+    return memo[MEMO_COS_ELEVATION], memo[MEMO_SIN_ELEVATION]
 
 
 @register_jitable

@@ -19,10 +19,11 @@ from ...runtime.jit import entry_kernel, kernel
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
-from .aerodynamics import aero_forces_moments_scalar, aero_partial_coefficients, aero_total_coefficients, rcs_moments
-from .bundle import mass_properties
+from .aerodynamics import aero_forces_moments_trig, aero_partial_sums, aero_total_coefficients, rcs_moments
+from .bundle import (MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, alpha_beta_trig, elevation_trig, mass_properties,
+                     point_locate_air, point_locate_surfaces)
 from .heating import axial_load_factor, dynamic_pressure, stagnation_heat_flux
-from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_scalar
+from .propulsion import engine_thrust_and_mass_flow, thrust_force_moment_trig
 
 # the plant's vector layouts (one definition each: layout.py), read by every kernel as model.X_* etc.
 from .layout import (  # noqa: F401 - re-exported: the kernels read model.X_SIZE, model.L_MACH, ...
@@ -78,6 +79,21 @@ def aero_point_loads(state, actuators, env, params, veh, point, out):
     Everything that depends on the state and on the elevons and rudder only; the canard, engine,
     thrust-vector and RCS terms follow in :func:`engine_canard_loads`.
     """
+    air_data(state, env, params, veh, point, out)
+    surface_partial_sums(actuators, veh, point, out)
+
+
+@entry_kernel
+def aero_point_loads_at_air_data(actuators, veh, point, out):
+    """:func:`aero_point_loads` where ``out`` and ``point`` already hold the air data of the state (an evaluation
+    there, with any actuators): only the surface locates and the partial sums, the same arithmetic."""
+    surface_partial_sums(actuators, veh, point, out)
+
+
+@kernel
+def air_data(state, env, params, veh, point, out):
+    """The state's part of :func:`aero_point_loads`: air data and mass properties into ``out``, the located
+    (Mach, alpha) and the normalised body rates (bundle.MEMO_P_HAT ...) into ``point``."""
     omega_e = params[P_OMEGA_EARTH]
     c00, c01, c02, c10, c11, c12, c20, c21, c22 = quaternion_matrix(
         state[X_QUAT], state[X_QUAT + 1], state[X_QUAT + 2], state[X_QUAT + 3])
@@ -106,9 +122,11 @@ def aero_point_loads(state, actuators, env, params, veh, point, out):
     r_rel = state[X_RATE + 2] - c22 * omega_e
     v_ref = max(airspeed, MIN_AIRSPEED)
     b_ref, c_ref = params[P_B_REF], params[P_C_REF]
-    aero_partial_coefficients(veh, point, mach, alpha, beta, actuators[U_ELEVON_LEFT], actuators[U_ELEVON_RIGHT],
-                              actuators[U_RUDDER], p_rel * b_ref / (2.0 * v_ref), q_rel * c_ref / (2.0 * v_ref),
-                              r_rel * b_ref / (2.0 * v_ref))
+    point_locate_air(veh, point, mach, alpha)
+    memo = point.memo
+    memo[MEMO_P_HAT] = p_rel * b_ref / (2.0 * v_ref)
+    memo[MEMO_Q_HAT] = q_rel * c_ref / (2.0 * v_ref)
+    memo[MEMO_R_HAT] = r_rel * b_ref / (2.0 * v_ref)
     out[L_ALPHA] = alpha
     out[L_BETA] = beta
     out[L_AIRSPEED] = airspeed
@@ -119,6 +137,14 @@ def aero_point_loads(state, actuators, env, params, veh, point, out):
     out[L_IXX] = ixx
     out[L_IYY] = iyy
     out[L_IZZ] = izz
+
+
+@kernel
+def surface_partial_sums(actuators, veh, point, out):
+    """The elevons' and rudder's part of :func:`aero_point_loads` on the point's air data (:func:`air_data`)."""
+    memo = point.memo
+    point_locate_surfaces(veh, point, actuators[U_ELEVON_LEFT], actuators[U_ELEVON_RIGHT], actuators[U_RUDDER])
+    aero_partial_sums(veh, point, out[L_BETA], memo[MEMO_P_HAT], memo[MEMO_Q_HAT], memo[MEMO_R_HAT])
 
 
 @entry_kernel
@@ -132,15 +158,16 @@ def engine_canard_loads(state, actuators, params, veh, point, out):
     alpha, beta, mach, qdyn, x_cg = out[L_ALPHA], out[L_BETA], out[L_MACH], out[L_DYNAMIC_PRESSURE], out[L_X_CG]
     s_ref, b_ref, c_ref = params[P_S_REF], params[P_B_REF], params[P_C_REF]
     aero_total_coefficients(veh, point, mach, alpha, actuators[U_CANARD], out)
-    fx, fy, fz, mx, my, mz = aero_forces_moments_scalar(out[L_COEFF + COEFF_DRAG], out[L_COEFF + COEFF_SIDE_FORCE], out[L_COEFF + COEFF_LIFT],
-                                                        out[L_COEFF + COEFF_ROLL], out[L_COEFF + COEFF_PITCH],
-                                                        out[L_COEFF + COEFF_YAW], qdyn, alpha, beta, s_ref, b_ref, c_ref,
-                                                        x_cg)
+    ca, sa, cb, sb = alpha_beta_trig(point, alpha, beta)
+    fx, fy, fz, mx, my, mz = aero_forces_moments_trig(out[L_COEFF + COEFF_DRAG], out[L_COEFF + COEFF_SIDE_FORCE],
+                                                      out[L_COEFF + COEFF_LIFT], out[L_COEFF + COEFF_ROLL],
+                                                      out[L_COEFF + COEFF_PITCH], out[L_COEFF + COEFF_YAW], qdyn,
+                                                      ca, sa, cb, sb, s_ref, b_ref, c_ref, x_cg)
     out[L_F_AERO], out[L_F_AERO + 1], out[L_F_AERO + 2] = fx, fy, fz
     out[L_M_AERO], out[L_M_AERO + 1], out[L_M_AERO + 2] = mx, my, mz
     thrust, mass_flow = engine_thrust_and_mass_flow(veh, point, mach, qdyn, actuators[U_EQUIVALENCE_RATIO])
-    tfx, tfy, tfz, tmx, tmy, tmz = thrust_force_moment_scalar(thrust, actuators[U_THRUST_ELEVATION], x_cg,
-                                                              params[P_COT_AFT_OF_MRC])
+    ce, se = elevation_trig(point, actuators[U_THRUST_ELEVATION])
+    tfx, tfy, tfz, tmx, tmy, tmz = thrust_force_moment_trig(thrust, ce, se, x_cg, params[P_COT_AFT_OF_MRC])
     out[L_F_THRUST], out[L_F_THRUST + 1], out[L_F_THRUST + 2] = tfx, tfy, tfz
     out[L_M_THRUST], out[L_M_THRUST + 1], out[L_M_THRUST + 2] = tmx, tmy, tmz
     out[L_M_RCS], out[L_M_RCS + 1], out[L_M_RCS + 2] = rcs_moments(
@@ -157,6 +184,14 @@ def vehicle_loads(state, actuators, env, params, veh, point, out):
     ``veh`` is the vehicle bundle (vehicle.bundle), ``point`` an AeroPoint scratch it fills.
     """
     aero_point_loads(state, actuators, env, params, veh, point, out)
+    engine_canard_loads(state, actuators, params, veh, point, out)
+
+
+@kernel
+def vehicle_loads_at_air_data(state, actuators, params, veh, point, out):
+    """:func:`vehicle_loads` where ``out`` and ``point`` already hold the air data of ``state`` (an evaluation of
+    the model there, with any actuators: see :func:`aero_point_loads_at_air_data`)."""
+    aero_point_loads_at_air_data(actuators, veh, point, out)
     engine_canard_loads(state, actuators, params, veh, point, out)
 
 
@@ -196,4 +231,12 @@ def rigid_body_derivatives(state, env, loads, out):
 def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
     """Loads into ``loads``, then the 14-state derivative into ``out``."""
     vehicle_loads(state, actuators, env, params, veh, point, loads)
+    rigid_body_derivatives(state, env, loads, out)
+
+
+@kernel
+def plant_derivatives_at_air_data(state, actuators, env, params, veh, point, loads, out):
+    """:func:`plant_derivatives` where ``env``, ``loads`` and ``point`` already hold an evaluation at ``state`` with
+    any actuators (the environment and the air data are the state's alone): the same numbers."""
+    vehicle_loads_at_air_data(state, actuators, params, veh, point, loads)
     rigid_body_derivatives(state, env, loads, out)

@@ -46,8 +46,14 @@ def thrust_force_moment(thrust, elevation, x_cg, cot_aft_of_mrc, force_B, moment
 @register_jitable
 def thrust_force_moment_scalar(thrust, elevation, x_cg, cot_aft_of_mrc):
     """:func:`thrust_force_moment` as a tuple (F_B x, y, z [N], M_B x, y, z [N m]) without arrays."""
-    f0 = thrust * np.cos(elevation)
+    return thrust_force_moment_trig(thrust, np.cos(elevation), np.sin(elevation), x_cg, cot_aft_of_mrc)
+
+
+@register_jitable
+def thrust_force_moment_trig(thrust, cos_elevation, sin_elevation, x_cg, cot_aft_of_mrc):
+    """:func:`thrust_force_moment_scalar` given the cosine and sine of the elevation."""
+    f0 = thrust * cos_elevation
     f1 = 0.0
-    f2 = -thrust * np.sin(elevation)
+    f2 = -thrust * sin_elevation
     lever = x_cg - cot_aft_of_mrc  # x of the centre of thrust relative to the c.g. (x forward)
     return f0, f1, f2, 0.0, -lever * f2, lever * f1
