@@ -27,13 +27,18 @@ def body_rate_command_xyz(nu_bank, nu_alpha, nu_beta, alpha, beta, bank, gamma, 
     At alpha = beta = 0 a bank rate is a pure roll rate p, an alpha rate a pitch rate q and a
     sideslip rate a negative yaw rate r (positive sideslip = nose left of the wind).
     """
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    cb, sb = math.cos(beta), math.sin(beta)
-    cs, ss = math.cos(bank), math.sin(bank)
+    return body_rate_command_trig(nu_bank, nu_alpha, nu_beta, math.cos(alpha), math.sin(alpha), math.cos(beta),
+                                  math.sin(beta), math.cos(bank), math.sin(bank), math.cos(gamma), math.sin(gamma),
+                                  gammadot, chidot, omega_v_i_b)
+
+
+@kernel
+def body_rate_command_trig(nu_bank, nu_alpha, nu_beta, ca, sa, cb, sb, cs, ss, cg, sg, gammadot, chidot, omega_v_i_b):
+    """:func:`body_rate_command_xyz` given the cosines and sines of alpha, beta, the bank and gamma."""
     # trajectory-frame rotation rate in TG axes, then rotated into AG by C_AG_TG = C_x(bank)
-    t0 = -chidot * math.sin(gamma)
+    t0 = -chidot * sg
     t1 = gammadot
-    t2 = chidot * math.cos(gamma)
+    t2 = chidot * cg
     a0 = nu_bank + t0
     a1 = cs * t1 + ss * t2
     a2 = -ss * t1 + cs * t2

@@ -26,10 +26,10 @@ from ..model.vehicle import aerodynamics as A
 from ..model.vehicle import bundle as V
 from ..model.vehicle import model as M
 from . import layout as C
-from .attitude import (SolveScratch, body_rate_command_xyz, indi_increment_into, limit_command, new_solve_scratch,
+from .attitude import (SolveScratch, body_rate_command_trig, indi_increment_into, limit_command, new_solve_scratch,
                        pull_up_max_step, rcs_effectiveness, surface_effectiveness)
-from .guidance import (alpha_indi, bank_ndi, max_speed, throttle_indi, trajectory_rates, velocity_virtual_control,
-                       wrap_angle)
+from .guidance import (alpha_indi, bank_ndi_trig, max_speed, throttle_indi, trajectory_rates_trig,
+                       velocity_virtual_control, wrap_angle)
 from . import reference as R
 from . import robust as RB
 from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness, trim_increment
@@ -100,9 +100,32 @@ class Evaluation(NamedTuple):
     c_a: np.ndarray  # (layout.C_SIZE) commands between stages
     c_b: np.ndarray
     solve: SolveScratch  # the INDI solve of the surface / RCS stage
+    trig: np.ndarray  # (T_SIZE) trigonometry of the instant's angles, each beside its angle (:func:`cos_sin`)
 
 
 W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
+#: Evaluation.trig: (angle, cos, sin) of the flight-path angle, heading, latitude, bank, -alpha, beta, then
+#: (angle, tan) of the flight-path angle and the latitude. The stage laws of one instant read the same
+#: angles many times; each is computed once (the same calls on the same angles: the same bits).
+T_GAMMA, T_CHI, T_LATITUDE, T_BANK, T_MINUS_ALPHA, T_BETA = range(0, 18, 3)
+T_TAN_GAMMA, T_TAN_LATITUDE = 18, 20
+T_SIZE = 22
+
+
+@kernel
+def cos_sin(trig, slot, angle):
+    """(cos, sin) of ``angle``, computed unless ``trig[slot]`` already holds that angle."""
+    if trig[slot] != angle:
+        trig[slot], trig[slot + 1], trig[slot + 2] = angle, math.cos(angle), math.sin(angle)
+    return trig[slot + 1], trig[slot + 2]
+
+
+@kernel
+def tan_of(trig, slot, angle):
+    """tan(angle), computed unless ``trig[slot]`` already holds that angle."""
+    if trig[slot] != angle:
+        trig[slot], trig[slot + 1] = angle, math.tan(angle)
+    return trig[slot + 1]
 
 
 @njit(cache=True)
@@ -110,7 +133,7 @@ def new_evaluation():
     """A fresh :class:`Evaluation` scratch."""
     return Evaluation(np.zeros(M.E_SIZE), np.zeros(M.L_SIZE), np.zeros(FS_SIZE), V.new_aero_point_kernel(),
                       np.zeros((W_SIZE, 3)), np.zeros(M.U_SIZE), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
-                      np.zeros(C.C_SIZE), new_solve_scratch())
+                      np.zeros(C.C_SIZE), new_solve_scratch(), np.full(T_SIZE, np.nan))
 
 
 @kernel
@@ -168,7 +191,7 @@ def _local_axes(x):
 
 
 @kernel
-def trajectory_forces(x, env, loads, fs):
+def trajectory_forces(x, env, loads, fs, trig):
     """(F_V, F_gamma up, F_chi right) of all forces in TG, and the lift-like and side-like
     non-gravitational forces of the aerodynamic frame at zero bank (for the bank law)."""
     c00, c01, c02, c10, c11, c12, c20, c21, c22 = M.quaternion_matrix(
@@ -184,7 +207,8 @@ def trajectory_forces(x, env, loads, fs):
     gamma, chi = fs[FS_FLIGHT_PATH_ANGLE], fs[FS_HEADING]
     # trajectory axes in I, from the local north-east-down axes rebuilt from r (spherical Earth); down = -rn
     d0, d1, d2 = -rn0, -rn1, -rn2
-    cg, sg, cc, sc = math.cos(gamma), math.sin(gamma), math.cos(chi), math.sin(chi)
+    cg, sg = cos_sin(trig, T_GAMMA, gamma)
+    cc, sc = cos_sin(trig, T_CHI, chi)
     h0, h1, h2 = cc * n0 + sc * e0, cc * n1 + sc * e1, cc * n2 + sc * e2
     xt0, xt1, xt2 = cg * h0 - sg * d0, cg * h1 - sg * d1, cg * h2 - sg * d2
     yt0, yt1, yt2 = -sc * n0 + cc * e0, -sc * n1 + cc * e1, -sc * n2 + cc * e2
@@ -194,8 +218,8 @@ def trajectory_forces(x, env, loads, fs):
     f_gamma = -(fi0 * zt0 + fi1 * zt1 + fi2 * zt2)
     # rows 1 and 2 of C_A_B = C_z(beta) C_y(-alpha) (eq 3.18), frames.mat3_mul's arithmetic
     alpha, beta = loads[M.L_ALPHA], loads[M.L_BETA]
-    ca, sa = math.cos(-alpha), math.sin(-alpha)
-    cb, sb = math.cos(beta), math.sin(beta)
+    ca, sa = cos_sin(trig, T_MINUS_ALPHA, -alpha)
+    cb, sb = cos_sin(trig, T_BETA, beta)
     m10 = -sb * ca + cb * 0.0 + 0.0 * sa
     m11 = -sb * 0.0 + cb * 1.0 + 0.0 * 0.0
     m12 = -sb * -sa + cb * 0.0 + 0.0 * ca
@@ -206,6 +230,17 @@ def trajectory_forces(x, env, loads, fs):
     fa2 = m20 * fb0 + m21 * fb1 + m22 * fb2
     gravity = -(env[M.E_GRAVITY] * rn0 + env[M.E_GRAVITY + 1] * rn1 + env[M.E_GRAVITY + 2] * rn2)
     return f_v, f_gamma, f_chi, -fa2, fa1, gravity
+
+
+@kernel
+def _trajectory_rates(f_v, f_gamma, f_chi, mass, speed, fs, omega, trig):
+    """guidance.trajectory_rates at the flight state ``fs``, its trigonometry from the instant's ``trig``."""
+    gamma, chi, lat = fs[FS_FLIGHT_PATH_ANGLE], fs[FS_HEADING], fs[FS_LATITUDE]
+    cg, sg = cos_sin(trig, T_GAMMA, gamma)
+    cc, sc = cos_sin(trig, T_CHI, chi)
+    cd, sd = cos_sin(trig, T_LATITUDE, lat)
+    return trajectory_rates_trig(f_v, f_gamma, f_chi, mass, speed, cg, sg, cc, sc, tan_of(trig, T_TAN_GAMMA, gamma),
+                                 fs[FS_RADIUS], cd, sd, tan_of(trig, T_TAN_LATITUDE, lat), omega)
 
 
 @kernel
@@ -220,14 +255,14 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
         return
     speed = fs[FS_GROUND_SPEED]
     v_max = max_speed(env[M.E_DENSITY], gnc[C.G_Q_LIMIT], gnc[C.G_HEAT_LIMIT], params[M.P_NOSE_RADIUS])
-    f_v, f_gamma, f_chi, _, _, gravity = trajectory_forces(x, env, loads, fs)
+    trig = ev.trig
+    f_v, f_gamma, f_chi, _, _, gravity = trajectory_forces(x, env, loads, fs, trig)
     # The thesis caps dV/dt at 9.2 m/s^2 for the 1 g0 axial limit, which holds in level flight only:
     # climbing at gamma, dV/dt = (T - D)/m - g sin(gamma), so the axial load is kept below the same
     # 9.2 m/s^2 by capping dV/dt at 9.2 - g sin(gamma).
     nu_v = velocity_virtual_control(speed, v_max, gnc[C.G_K_V],
-                                    gnc[C.G_NU_V_CAP] - gravity * math.sin(fs[FS_FLIGHT_PATH_ANGLE]))
-    vdot0, _, _ = trajectory_rates(f_v, f_gamma, f_chi, x[M.X_MASS], speed, fs[FS_FLIGHT_PATH_ANGLE],
-                                   fs[FS_HEADING], fs[FS_RADIUS], fs[FS_LATITUDE], params[M.P_OMEGA_EARTH])
+                                    gnc[C.G_NU_V_CAP] - gravity * cos_sin(trig, T_GAMMA, fs[FS_FLIGHT_PATH_ANGLE])[1])
+    vdot0, _, _ = _trajectory_rates(f_v, f_gamma, f_chi, x[M.X_MASS], speed, fs, params[M.P_OMEGA_EARTH], trig)
     phi0 = u_in[M.U_EQUIVALENCE_RATIO]
     dct = V.engine_value(veh, ev.point, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
     phi = throttle_indi(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS],
@@ -240,7 +275,8 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
         axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
         phi = min(phi, max(phi0 + axial_room / gain_x, 0.0))
     if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # robust law 13: the cut-off located inside the coming step
-        phi *= RB.cutoff_fraction(fs[FS_ALTITUDE], speed * math.sin(fs[FS_FLIGHT_PATH_ANGLE]), gnc[C.G_H_CUTOFF],
+        phi *= RB.cutoff_fraction(fs[FS_ALTITUDE], speed * cos_sin(trig, T_GAMMA, fs[FS_FLIGHT_PATH_ANGLE])[1],
+                                  gnc[C.G_H_CUTOFF],
                                   gnc[C.G_UPDATE_PERIOD])
     u_out[M.U_EQUIVALENCE_RATIO] = phi
     cmd_out[C.C_SPEED_MAX] = v_max
@@ -350,9 +386,9 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
     altitude, speed = fs[FS_ALTITUDE], fs[FS_GROUND_SPEED]
     gamma, chi, lat = fs[FS_FLIGHT_PATH_ANGLE], fs[FS_HEADING], fs[FS_LATITUDE]
     mass = x[M.X_MASS]
-    f_v, f_gamma, f_chi, lift, side, gravity = trajectory_forces(x, env, loads, fs)
-    _, gdot0, cdot0 = trajectory_rates(f_v, f_gamma, f_chi, mass, speed, gamma, chi, fs[FS_RADIUS], lat,
-                                       params[M.P_OMEGA_EARTH])
+    trig = ev.trig
+    f_v, f_gamma, f_chi, lift, side, gravity = trajectory_forces(x, env, loads, fs, trig)
+    _, gdot0, cdot0 = _trajectory_rates(f_v, f_gamma, f_chi, mass, speed, fs, params[M.P_OMEGA_EARTH], trig)
     cmd_out[C.C_GAMMADOT0] = gdot0
     cmd_out[C.C_CHIDOT0] = cdot0
     cmd_out[C.C_BETA_CMD] = 0.0
@@ -401,8 +437,10 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
                     V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CY, u_in[M.U_ELEVON_LEFT])
                     + V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CY, u_in[M.U_ELEVON_RIGHT])
                     + V.surface_value_at(veh, point, V.S_RUDDER, V.SC_CY, u_in[M.U_RUDDER])))
-            bank_cmd = bank_ndi(lift, side_bank, fs[FS_BANK], mass, speed, gamma, chi, fs[FS_RADIUS], lat, gravity,
-                                nu_gamma, nu_chi, gnc[C.G_NU_GAMMA_WEIGHT])
+            cos_bank, sin_bank = cos_sin(trig, T_BANK, fs[FS_BANK])
+            bank_cmd = bank_ndi_trig(lift, side_bank, cos_bank, sin_bank, mass, speed, cos_sin(trig, T_GAMMA, gamma)[0],
+                                     cos_sin(trig, T_CHI, chi)[1], fs[FS_RADIUS], tan_of(trig, T_TAN_LATITUDE, lat),
+                                     gravity, nu_gamma, nu_chi, gnc[C.G_NU_GAMMA_WEIGHT])
             if robust:  # issue 12, robust law 12: bank no further than the lift (alpha and trim) can carry
                 alpha_allowed = gnc[C.G_ALPHA_MAX] - gnc[C.G_ALPHA_ERROR_ASCENT]
                 if alpha_change_blocked(1.0, loads, u_in, params, gnc, veh, point):
@@ -475,16 +513,17 @@ def stage_attitude_guidance(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_o
 
 
 @kernel
-def vertical_frame_rate_in_body(x, fs, params, out):
+def vertical_frame_rate_in_body(x, fs, params, trig, out):
     """Rotation rate of the local vertical frame w.r.t. inertial space, in body axes (Earth rate + transport rate)."""
     lat = fs[FS_LATITUDE]
     r = fs[FS_RADIUS]
     omega = params[M.P_OMEGA_EARTH]
     vn, ve = fs[FS_VELOCITY_NORTH], fs[FS_VELOCITY_EAST]
     # in NED axes: Earth rotation [w cos(lat), 0, -w sin(lat)] plus transport [ve/r, -vn/r, -ve tan(lat)/r]
-    w0 = omega * math.cos(lat) + ve / r
+    cos_lat, sin_lat = cos_sin(trig, T_LATITUDE, lat)
+    w0 = omega * cos_lat + ve / r
     w1 = -vn / r
-    w2 = -omega * math.sin(lat) - ve * math.tan(lat) / r
+    w2 = -omega * sin_lat - ve * tan_of(trig, T_TAN_LATITUDE, lat) / r
     rn0, rn1, rn2, e0, e1, e2, n0, n1, n2 = _local_axes(x)
     wi0 = w0 * n0 + w1 * e0 - w2 * rn0
     wi1 = w0 * n1 + w1 * e1 - w2 * rn1
@@ -514,10 +553,13 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd
     nu_alpha = ka * (cmd_in[C.C_ALPHA_CMD] - alpha)
     nu_beta = ks * (cmd_in[C.C_BETA_CMD] - beta)
     frame_rate = ev.vectors[W_FRAME_RATE]
-    vertical_frame_rate_in_body(x, fs, params, frame_rate)
-    p_cmd, q_cmd, r_cmd = body_rate_command_xyz(nu_bank, nu_alpha, nu_beta, alpha, beta, bank,
-                                                fs[FS_FLIGHT_PATH_ANGLE], cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0],
-                                                frame_rate)
+    trig = ev.trig
+    vertical_frame_rate_in_body(x, fs, params, trig, frame_rate)
+    ca, sa, cb, sb = V.alpha_beta_trig(ev.point, alpha, beta)
+    cs, ss = cos_sin(trig, T_BANK, bank)
+    cg, sg = cos_sin(trig, T_GAMMA, fs[FS_FLIGHT_PATH_ANGLE])
+    p_cmd, q_cmd, r_cmd = body_rate_command_trig(nu_bank, nu_alpha, nu_beta, ca, sa, cb, sb, cs, ss, cg, sg,
+                                                 cmd_in[C.C_GAMMADOT0], cmd_in[C.C_CHIDOT0], frame_rate)
     cmd_out[C.C_P_CMD] = p_cmd
     cmd_out[C.C_Q_CMD] = q_cmd
     cmd_out[C.C_R_CMD] = r_cmd

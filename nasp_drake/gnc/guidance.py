@@ -38,16 +38,23 @@ def trajectory_rates(f_v, f_gamma, f_chi, mass, speed, gamma, chi, radius, latit
 
     Eq 6.12a as printed has omega where omega^2 belongs (the centripetal term); omega^2 is used.
     """
-    cd, sd = math.cos(latitude), math.sin(latitude)
-    cg, sg = math.cos(gamma), math.sin(gamma)
-    cc, sc = math.cos(chi), math.sin(chi)
+    return trajectory_rates_trig(f_v, f_gamma, f_chi, mass, speed, math.cos(gamma), math.sin(gamma), math.cos(chi),
+                                 math.sin(chi), math.tan(gamma), radius, math.cos(latitude), math.sin(latitude),
+                                 math.tan(latitude), omega)
+
+
+@kernel
+def trajectory_rates_trig(f_v, f_gamma, f_chi, mass, speed, cg, sg, cc, sc, tan_gamma, radius, cd, sd, tan_latitude,
+                          omega):
+    """:func:`trajectory_rates` given the cosine, sine and tangent of gamma, of chi (no tangent) and of the latitude
+    (the G&C chain's share of one instant's trigonometry)."""
     v = max(speed, 1e-6)
     cg_safe = cg if abs(cg) > 1e-6 else 1e-6
     vdot = f_v / mass + omega * omega * radius * cd * (sg * cd - cg * sd * cc)
     gdot = (f_gamma / (mass * v) + 2.0 * omega * cd * sc + v / radius * cg
             + omega * omega * radius / v * cd * (cd * cg + sg * sd * cc))
-    cdot = (f_chi / (mass * v * cg_safe) + 2.0 * omega * (sd - cd * math.tan(gamma) * cc)
-            + v / radius * cg * math.tan(latitude) * sc + omega * omega * radius / (v * cg_safe) * cd * sd * sc)
+    cdot = (f_chi / (mass * v * cg_safe) + 2.0 * omega * (sd - cd * tan_gamma * cc)
+            + v / radius * cg * tan_latitude * sc + omega * omega * radius / (v * cg_safe) * cd * sd * sc)
     return vdot, gdot, cdot
 
 
@@ -98,12 +105,19 @@ def bank_ndi(lift, side, bank, mass, speed, gamma, chi, radius, latitude, gravit
     heading. The printed eq 6.48 has the signs of its nu_gamma and centripetal terms reversed
     with respect to this balance (and writes the side force with C_S = -C_Y).
     """
+    return bank_ndi_trig(lift, side, math.cos(bank), math.sin(bank), mass, speed, math.cos(gamma), math.sin(chi),
+                         radius, math.tan(latitude), gravity, nu_gamma, nu_chi, nu_gamma_weight)
+
+
+@kernel
+def bank_ndi_trig(lift, side, cos_bank, sin_bank, mass, speed, cg, sin_chi, radius, tan_latitude, gravity, nu_gamma,
+                  nu_chi, nu_gamma_weight):
+    """:func:`bank_ndi` given the trigonometry of the bank, gamma, chi and the latitude."""
     v = max(speed, 1e-6)
-    cg = math.cos(gamma)
-    horizontal = (mass * v * cg * nu_chi - mass * v * v / radius * cg * cg * math.tan(latitude) * math.sin(chi)
-                  - side * math.cos(bank))
+    horizontal = (mass * v * cg * nu_chi - mass * v * v / radius * cg * cg * tan_latitude * sin_chi
+                  - side * cos_bank)
     vertical = (nu_gamma_weight * mass * v * nu_gamma + mass * gravity * cg - mass * v * v / radius * cg
-                + side * math.sin(bank))
+                + side * sin_bank)
     sign = 1.0 if lift >= 0.0 else -1.0
     return math.atan2(sign * horizontal, abs(vertical))
 
