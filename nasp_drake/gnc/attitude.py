@@ -176,8 +176,16 @@ def surface_effectiveness(dynamic_pressure, s_ref, b_ref, c_ref, x_cg, alpha,
     -C_Z x_cg (the rudder's pitch effect neglected); yawing row: the rudder with +C_Y x_cg
     (the elevons' yaw effect neglected), as the thesis assumes.
     """
+    surface_effectiveness_trig(dynamic_pressure, s_ref, b_ref, c_ref, x_cg, math.sin(alpha), math.cos(alpha), dcl_del,
+                               dcl_der, dcl_dr, dcm_del, dcm_der, dcn_dr, dcy_dr, dcd_del, dcd_der, dclift_del,
+                               dclift_der, m)
+
+
+@kernel
+def surface_effectiveness_trig(dynamic_pressure, s_ref, b_ref, c_ref, x_cg, sa, ca, dcl_del, dcl_der, dcl_dr, dcm_del,
+                               dcm_der, dcn_dr, dcy_dr, dcd_del, dcd_der, dclift_del, dclift_der, m):
+    """:func:`surface_effectiveness` given the sine and cosine of alpha."""
     qs = dynamic_pressure * s_ref
-    sa, ca = math.sin(alpha), math.cos(alpha)
     cz_del = -dcd_del * sa - dclift_del * ca
     cz_der = -dcd_der * sa - dclift_der * ca
     for i in range(3):

@@ -27,12 +27,12 @@ from ..model.vehicle import bundle as V
 from ..model.vehicle import model as M
 from . import layout as C
 from .attitude import (SolveScratch, body_rate_command_trig, indi_increment_into, limit_command, new_solve_scratch,
-                       pull_up_max_step, rcs_effectiveness, surface_effectiveness)
-from .guidance import (alpha_indi, bank_ndi_trig, max_speed, throttle_indi, trajectory_rates_trig,
+                       pull_up_max_step, rcs_effectiveness, surface_effectiveness_trig)
+from .guidance import (alpha_indi_trig, bank_ndi_trig, max_speed, throttle_indi_trig, trajectory_rates_trig,
                        velocity_virtual_control, wrap_angle)
 from . import reference as R
 from . import robust as RB
-from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness, trim_increment
+from .trim import allocated_elevon_trim_moment, tvc_pitch_effectiveness_cos, trim_increment
 
 #: Near the highest latitude of the target orbit (inertial heading within 10 deg of east) the heading law
 #: of eqs 5.24-5.29 becomes ill-conditioned: its reference heading changes ever faster with latitude and
@@ -265,12 +265,14 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
     vdot0, _, _ = _trajectory_rates(f_v, f_gamma, f_chi, x[M.X_MASS], speed, fs, params[M.P_OMEGA_EARTH], trig)
     phi0 = u_in[M.U_EQUIVALENCE_RATIO]
     dct = V.engine_value(veh, ev.point, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
-    phi = throttle_indi(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS],
-                        u_in[M.U_THRUST_ELEVATION], loads[M.L_ALPHA], gnc[C.G_PHI_MAX])
+    cos_eps, sin_eps = V.elevation_trig(ev.point, u_in[M.U_THRUST_ELEVATION])
+    cos_a, sin_a, _, _ = V.alpha_beta_trig(ev.point, loads[M.L_ALPHA], loads[M.L_BETA])
+    phi = throttle_indi_trig(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS], cos_eps, sin_eps, cos_a,
+                             sin_a, gnc[C.G_PHI_MAX])
     # the axial load itself (body x, thrust along the vectored line): at a high angle of attack much
     # of the thrust goes into lift, so the speed cap alone lets the axial load exceed its limit
     # (thesis Table 8.6: 1 g0). The incremental engine model bounds the equivalence ratio.
-    gain_x = loads[M.L_DYNAMIC_PRESSURE] * dct * math.cos(u_in[M.U_THRUST_ELEVATION])
+    gain_x = loads[M.L_DYNAMIC_PRESSURE] * dct * cos_eps
     if gain_x > 1e-9:
         axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
         phi = min(phi, max(phi0 + axial_room / gain_x, 0.0))
@@ -336,7 +338,8 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
             m_elevon, elevon_trim = robust_elevon_trim(-(m_pitch + gyro), loads, u_in, params, gnc, veh, point)
             cmd_out[C.C_ELEVON_TRIM] = elevon_trim
             qdot0 += m_elevon / iyy  # the thrust vector trims the rest; the rate INDI puts the elevons there
-        dm = tvc_pitch_effectiveness(loads[M.L_THRUST], eps, x_cg, params[M.P_COT_AFT_OF_MRC])
+        dm = tvc_pitch_effectiveness_cos(loads[M.L_THRUST], V.elevation_trig(point, eps)[0], x_cg,
+                                         params[M.P_COT_AFT_OF_MRC])
         target = eps + trim_increment(qdot0, iyy, dm)
         u_out[M.U_THRUST_ELEVATION] = limit_command(eps, target, gnc[C.G_MAX_STEP], -gnc[C.G_TVC_LIMIT],
                                                     gnc[C.G_TVC_LIMIT])
@@ -413,8 +416,9 @@ def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh
                 - V.surface_value_at(veh, point, V.S_ELEVON_LEFT, V.SC_CL, trim)
                 - V.surface_value_at(veh, point, V.S_ELEVON_RIGHT, V.SC_CL, trim)),
                 mass, speed, fs[FS_BANK])
-        cmd_out[C.C_ALPHA_CMD] = alpha_indi(alpha, nu_gamma, gdot_inverted, cl_alpha, qdyn, params[M.P_S_REF], mass,
-                                            speed, fs[FS_BANK], gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
+        cmd_out[C.C_ALPHA_CMD] = alpha_indi_trig(alpha, nu_gamma, gdot_inverted, cl_alpha, qdyn, params[M.P_S_REF],
+                                                 mass, speed, cos_sin(trig, T_BANK, fs[FS_BANK])[0],
+                                                 gnc[C.G_ALPHA_MIN], gnc[C.G_ALPHA_MAX])
         inclination_cmd = R.commanded_inclination(altitude, gnc[C.G_TARGET_INCLINATION], gnc[C.G_H_PULL_UP],
                                                   gnc[C.G_DELTA_I0], gnc[C.G_STEEPNESS], gnc[C.G_X_HALF])
         robust = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST
@@ -597,8 +601,9 @@ def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_ou
         return
     alpha = loads[M.L_ALPHA]
     d_el, d_er, d_r = u_in[M.U_ELEVON_LEFT], u_in[M.U_ELEVON_RIGHT], u_in[M.U_RUDDER]
-    surface_effectiveness(
-        qdyn, s_ref, b_ref, c_ref, loads[M.L_X_CG], alpha,
+    cos_a, sin_a, _, _ = V.alpha_beta_trig(ev.point, alpha, loads[M.L_BETA])
+    surface_effectiveness_trig(
+        qdyn, s_ref, b_ref, c_ref, loads[M.L_X_CG], sin_a, cos_a,
         V.surface_value_at(veh, ev.point, V.S_ELEVON_LEFT, V.SC_DCROLL_DDELTA, d_el),
         V.surface_value_at(veh, ev.point, V.S_ELEVON_RIGHT, V.SC_DCROLL_DDELTA, d_er),
         V.surface_value_at(veh, ev.point, V.S_RUDDER, V.SC_DCROLL_DDELTA, d_r),

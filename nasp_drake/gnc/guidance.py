@@ -65,7 +65,15 @@ def throttle_indi(phi0, nu_v, vdot0, dct_dphi, dynamic_pressure, mass, elevation
     dG_V/dphi = q/m C_T,phi (cos eps cos alpha - sin eps sin alpha) (eq 6.20a, C_T in m^2).
     With no control effectiveness (engine table flat, q = 0) the previous value is kept.
     """
-    g = dynamic_pressure / mass * dct_dphi * (math.cos(elevation) * math.cos(alpha) - math.sin(elevation) * math.sin(alpha))
+    return throttle_indi_trig(phi0, nu_v, vdot0, dct_dphi, dynamic_pressure, mass, math.cos(elevation),
+                              math.sin(elevation), math.cos(alpha), math.sin(alpha), phi_max)
+
+
+@kernel
+def throttle_indi_trig(phi0, nu_v, vdot0, dct_dphi, dynamic_pressure, mass, cos_elevation, sin_elevation, cos_alpha,
+                       sin_alpha, phi_max):
+    """:func:`throttle_indi` given the cosines and sines of the thrust elevation and alpha."""
+    g = dynamic_pressure / mass * dct_dphi * (cos_elevation * cos_alpha - sin_elevation * sin_alpha)
     phi = phi0
     if abs(g) > 1e-12:
         phi = phi0 + (nu_v - vdot0) / g
@@ -79,7 +87,15 @@ def alpha_indi(alpha, nu_gamma, gammadot0, cl_alpha, dynamic_pressure, s_ref, ma
     Clamped to [alpha_min, alpha_max] (the tabulated range, Table 4.4). Without lift effectiveness
     the current angle is commanded.
     """
-    g = dynamic_pressure * s_ref * cl_alpha * math.cos(bank) / (mass * max(speed, 1e-6))
+    return alpha_indi_trig(alpha, nu_gamma, gammadot0, cl_alpha, dynamic_pressure, s_ref, mass, speed, math.cos(bank),
+                           alpha_min, alpha_max)
+
+
+@kernel
+def alpha_indi_trig(alpha, nu_gamma, gammadot0, cl_alpha, dynamic_pressure, s_ref, mass, speed, cos_bank, alpha_min,
+                    alpha_max):
+    """:func:`alpha_indi` given the cosine of the bank."""
+    g = dynamic_pressure * s_ref * cl_alpha * cos_bank / (mass * max(speed, 1e-6))
     cmd = alpha
     if abs(g) > 1e-12:
         cmd = alpha + (nu_gamma - gammadot0) / g

@@ -24,7 +24,13 @@ def tvc_pitch_effectiveness(thrust, elevation, x_cg, cot_aft_of_mrc):
     The centre of thrust lies aft of the c.g., so a positive elevation (thrust tilted up) pitches
     the nose down.
     """
-    return (x_cg - cot_aft_of_mrc) * thrust * math.cos(elevation)
+    return tvc_pitch_effectiveness_cos(thrust, math.cos(elevation), x_cg, cot_aft_of_mrc)
+
+
+@kernel
+def tvc_pitch_effectiveness_cos(thrust, cos_elevation, x_cg, cot_aft_of_mrc):
+    """:func:`tvc_pitch_effectiveness` given the cosine of the elevation."""
+    return (x_cg - cot_aft_of_mrc) * thrust * cos_elevation
 
 
 @kernel
