@@ -73,20 +73,17 @@ def quaternion_matrix(q0, q1, q2, q3):
 
 
 @entry_kernel
-def aero_point_loads(state, actuators, env, params, veh, point, out):
+def aero_point_loads(state, actuators, env, params, veh, point, out, air_data_held):
     """First half of :func:`vehicle_loads`: air data, mass properties, located table point, partial sums.
 
     Everything that depends on the state and on the elevons and rudder only; the canard, engine,
-    thrust-vector and RCS terms follow in :func:`engine_canard_loads`.
+    thrust-vector and RCS terms follow in :func:`engine_canard_loads`. ``air_data_held``: ``out`` and
+    ``point`` already hold the air data of this state (an evaluation there with any actuators), so only
+    the surface locates and the partial sums are computed (the same arithmetic). One compiled function
+    for both: each entry kernel is optimised again in every caller that links it (the cold start).
     """
-    air_data(state, env, params, veh, point, out)
-    surface_partial_sums(actuators, veh, point, out)
-
-
-@entry_kernel
-def aero_point_loads_at_air_data(actuators, veh, point, out):
-    """:func:`aero_point_loads` where ``out`` and ``point`` already hold the air data of the state (an evaluation
-    there, with any actuators): only the surface locates and the partial sums, the same arithmetic."""
+    if not air_data_held:
+        air_data(state, env, params, veh, point, out)
     surface_partial_sums(actuators, veh, point, out)
 
 
@@ -183,15 +180,15 @@ def vehicle_loads(state, actuators, env, params, veh, point, out):
 
     ``veh`` is the vehicle bundle (vehicle.bundle), ``point`` an AeroPoint scratch it fills.
     """
-    aero_point_loads(state, actuators, env, params, veh, point, out)
+    aero_point_loads(state, actuators, env, params, veh, point, out, False)
     engine_canard_loads(state, actuators, params, veh, point, out)
 
 
 @kernel
-def vehicle_loads_at_air_data(state, actuators, params, veh, point, out):
+def vehicle_loads_at_air_data(state, actuators, env, params, veh, point, out):
     """:func:`vehicle_loads` where ``out`` and ``point`` already hold the air data of ``state`` (an evaluation of
-    the model there, with any actuators: see :func:`aero_point_loads_at_air_data`)."""
-    aero_point_loads_at_air_data(actuators, veh, point, out)
+    the model there, with any actuators: see :func:`aero_point_loads`, ``air_data_held``)."""
+    aero_point_loads(state, actuators, env, params, veh, point, out, True)
     engine_canard_loads(state, actuators, params, veh, point, out)
 
 
@@ -238,5 +235,5 @@ def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
 def plant_derivatives_at_air_data(state, actuators, env, params, veh, point, loads, out):
     """:func:`plant_derivatives` where ``env``, ``loads`` and ``point`` already hold an evaluation at ``state`` with
     any actuators (the environment and the air data are the state's alone): the same numbers."""
-    vehicle_loads_at_air_data(state, actuators, params, veh, point, loads)
+    vehicle_loads_at_air_data(state, actuators, env, params, veh, point, loads)
     rigid_body_derivatives(state, env, loads, out)
