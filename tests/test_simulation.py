@@ -171,3 +171,20 @@ def test_glide_from_take_off_has_lift_up_and_drag_back():
     assert drag > 0 and lift > 0
     assert lift / (q * 334.73) == pytest.approx(loads[M.L_COEFF + 2], rel=1e-6)
     assert drag / (q * 334.73) == pytest.approx(loads[M.L_COEFF + 0], rel=1e-6)
+
+
+def test_first_rk4_stage_reuses_the_evaluation_at_its_state_bit_for_bit():
+    """The fast path's first RK4 stage takes the environment and air data of an evaluation at the same state with
+    other actuators (model.plant_derivatives_at_air_data): the same derivative and loads as a fresh evaluation."""
+    x = orbit_state(30000.0, rates=(0.01, -0.02, 0.005))
+    x[M.X_VELOCITY:M.X_VELOCITY + 3] *= 0.3  # in the atmosphere, with air data
+    u_old, u_new = NEUTRAL.copy(), NEUTRAL.copy()
+    u_old[M.U_EQUIVALENCE_RATIO], u_new[M.U_EQUIVALENCE_RATIO] = 0.5, 0.7
+    u_new[M.U_ELEVON_LEFT], u_new[M.U_RUDDER], u_new[M.U_THRUST_ELEVATION] = 0.02, -0.01, 0.03
+    env, loads, point, reused = np.empty(M.E_SIZE), np.empty(M.L_SIZE), new_aero_point(), np.empty(M.X_SIZE)
+    fast.evaluate_at(x, u_old, PARAMS, VEHICLE.bundle, env, point, loads)
+    M.plant_derivatives_at_air_data(x, u_new, env, PARAMS, VEHICLE.bundle, point, loads, reused)
+    env2, loads2, fresh = np.empty(M.E_SIZE), np.empty(M.L_SIZE), np.empty(M.X_SIZE)
+    M.environment_kernel(x, PARAMS, env2)
+    M.plant_derivatives(x, u_new, env2, PARAMS, VEHICLE.bundle, new_aero_point(), loads2, fresh)
+    assert np.array_equal(reused, fresh) and np.array_equal(loads, loads2) and np.array_equal(env, env2)
