@@ -84,6 +84,93 @@ def phase_for(previous_phase, altitude, gnc, inertial_speed):
     return max(phase, previous_phase)
 
 
+_ASCENT, _PULL_UP, _COAST, _ABANDONED = C.PHASE_ASCENT, C.PHASE_PULL_UP, C.PHASE_COAST, C.PHASE_ABANDONED
+
+
+@kernel
+def energy_pull_up_phase(previous_phase, t, x, env, params, gnc, mark_time, mark_deficit):
+    """Latched phase under robust law 14 (GncSettings.pull_up_rule = "energy"), with its progress check.
+
+    Pull-up once the inertial speed reaches robust.minimum_pull_up_speed at or above the lowest pull-up altitude;
+    ``mark_time`` / ``mark_deficit``: the instant and the speed deficit V_min(gamma = 0) - V of the last check
+    (mark_time < 0: none yet). Returns (phase, mark_time, mark_deficit); PHASE_ABANDONED when the deficit would close only after
+    the horizon.
+    """
+    altitude = env[M.E_ALTITUDE]
+    if altitude >= gnc[C.G_H_CUTOFF]:
+        return max(_COAST, previous_phase), mark_time, mark_deficit
+    if previous_phase != C.PHASE_ASCENT:
+        return previous_phase, mark_time, mark_deficit
+    r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+    v0, v1, v2 = x[M.X_VELOCITY], x[M.X_VELOCITY + 1], x[M.X_VELOCITY + 2]
+    radius = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    speed = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    sin_gamma = (r0 * v0 + r1 * v1 + r2 * v2) / max(radius * speed, 1e-9)
+    gamma = math.asin(min(max(sin_gamma, -1.0), 1.0))
+    omega = params[M.P_OMEGA_EARTH]
+    a0, a1 = v0 + omega * r1, v1 - omega * r0  # air-relative velocity v_I - omega x r_I
+    qdyn = 0.5 * env[M.E_DENSITY] * (a0 * a0 + a1 * a1 + v2 * v2)
+    g0, g1, g2 = env[M.E_GRAVITY], env[M.E_GRAVITY + 1], env[M.E_GRAVITY + 2]
+    impulse = RB.pull_up_lift_impulse(qdyn, params[M.P_S_REF], gnc[C.G_ALPHA], env[M.E_TEMPERATURE],
+                                      math.sqrt(g0 * g0 + g1 * g1 + g2 * g2), x[M.X_MASS])
+    mu = params[M.P_MU]
+    target_radius = mu / (gnc[C.G_TARGET_SPEED] * gnc[C.G_TARGET_SPEED])  # V_circ(r_t) = sqrt(mu / r_t)
+    if speed >= RB.minimum_pull_up_speed(radius, target_radius, mu, gamma, impulse) and (
+            altitude >= gnc[C.G_PULL_UP_ALTITUDE_MIN]):
+        return _PULL_UP, mark_time, mark_deficit
+    # progress is measured on the level requirement (gamma = 0): the climb angle of the early ascent (20-30 deg)
+    # lowers V_min by kilometres per second, and its decline to the cruise angle is no loss of speed
+    deficit = RB.minimum_pull_up_speed(radius, target_radius, mu, 0.0, impulse) - speed
+    if mark_time < 0.0:
+        return _ASCENT, t, deficit
+    if t - mark_time >= gnc[C.G_PULL_UP_CHECK_PERIOD] - 1e-9:
+        if RB.cannot_reach_pull_up(deficit, mark_deficit, t - mark_time, t, gnc[C.G_PULL_UP_HORIZON]):
+            return _ABANDONED, t, deficit
+        return _ASCENT, t, deficit
+    return _ASCENT, mark_time, mark_deficit
+
+
+@kernel
+def pull_up_share(t, x, u_held, phase, params, gnc, veh, ev):
+    """Robust law 16: the share of the coming update period flown after the switch to the pull-up, in [0, 1).
+
+    The pull-up begins at the first update above the pull-up altitude with law 7's minimum speed reached
+    (thesis Fig 6.9), so the switch moves in whole periods as a decision changes, and the alpha command's step
+    to the pull-up node and the gains of eq 6.50b with it. In the last ascent update before the switch its
+    instant is located inside the coming period, tau = the later of (h_pull_up - h) / hdot and
+    (V_min - V) / Vdot (inertial speed, Vdot from the model at the held commands), and that update's commands
+    are those of the ascent and of the pull-up chain blended by 1 - tau / period (:func:`blend_pull_up`), as
+    law 13 does for the cut-off; 0 where the switch is not inside the coming period. The speed gate of law 7
+    only (law 14 decides otherwise). ``ev`` is scratch (its model evaluation is overwritten).
+    """
+    if phase != C.PHASE_ASCENT or gnc[C.G_CONTROL_LAW] != C.LAW_ROBUST or gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY:
+        return 0.0
+    r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
+    v0, v1, v2 = x[M.X_VELOCITY], x[M.X_VELOCITY + 1], x[M.X_VELOCITY + 2]
+    radius = math.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2)
+    altitude = radius - params[M.P_R_EARTH]
+    period = gnc[C.G_UPDATE_PERIOD]
+    tau = 0.0
+    if altitude < gnc[C.G_H_PULL_UP]:
+        climb = (r0 * v0 + r1 * v1 + r2 * v2) / radius  # the radial speed: the Earth's rotation adds none
+        if climb <= 0.0:
+            return 0.0
+        tau = (gnc[C.G_H_PULL_UP] - altitude) / climb
+        if tau >= period:
+            return 0.0
+    speed = math.sqrt(v0 ** 2 + v1 ** 2 + v2 ** 2)
+    if not RB.pull_up_allowed(speed, gnc[C.G_PULL_UP_SPEED_MIN]):
+        M.environment_kernel(x, params, ev.env)
+        M.plant_derivatives(x, u_held, ev.env, params, veh, ev.point, ev.loads, ev.xdot)
+        rate = (v0 * ev.xdot[M.X_VELOCITY] + v1 * ev.xdot[M.X_VELOCITY + 1] + v2 * ev.xdot[M.X_VELOCITY + 2]) / speed
+        if rate <= 0.0:
+            return 0.0
+        tau = max(tau, (gnc[C.G_PULL_UP_SPEED_MIN] - speed) / rate)
+        if tau >= period:
+            return 0.0
+    return 1.0 - tau / period
+
+
 class Evaluation(NamedTuple):
     """Scratch of the G&C chain: one evaluation of the model (env, loads, flight state, table point) and work vectors.
 
@@ -101,6 +188,9 @@ class Evaluation(NamedTuple):
     c_b: np.ndarray
     solve: SolveScratch  # the INDI solve of the surface / RCS stage
     trig: np.ndarray  # (T_SIZE) trigonometry of the instant's angles, each beside its angle (:func:`cos_sin`)
+    u_c: np.ndarray  # (model.U_SIZE) the pull-up chain's commands of a blended update (robust law 16)
+    c_c: np.ndarray  # (layout.C_SIZE) and its commands
+    xdot: np.ndarray  # (model.X_SIZE) the state derivative law 16 predicts the speed from
 
 
 W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
@@ -133,7 +223,8 @@ def new_evaluation():
     """A fresh :class:`Evaluation` scratch."""
     return Evaluation(np.zeros(M.E_SIZE), np.zeros(M.L_SIZE), np.zeros(FS_SIZE), V.new_aero_point_kernel(),
                       np.zeros((W_SIZE, 3)), np.zeros(M.U_SIZE), np.zeros(M.U_SIZE), np.zeros(C.C_SIZE),
-                      np.zeros(C.C_SIZE), new_solve_scratch(), np.full(T_SIZE, np.nan))
+                      np.zeros(C.C_SIZE), new_solve_scratch(), np.full(T_SIZE, np.nan), np.zeros(M.U_SIZE),
+                      np.zeros(C.C_SIZE), np.zeros(M.X_SIZE))
 
 
 @kernel
@@ -267,16 +358,29 @@ def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, 
     dct = V.engine_value(veh, ev.point, V.EN_DCT_DPHI, loads[M.L_MACH], loads[M.L_DYNAMIC_PRESSURE], phi0)
     cos_eps, sin_eps = V.elevation_trig(ev.point, u_in[M.U_THRUST_ELEVATION])
     cos_a, sin_a, _, _ = V.alpha_beta_trig(ev.point, loads[M.L_ALPHA], loads[M.L_BETA])
-    phi = throttle_indi_trig(phi0, nu_v, vdot0, dct, loads[M.L_DYNAMIC_PRESSURE], x[M.X_MASS], cos_eps, sin_eps, cos_a,
-                             sin_a, gnc[C.G_PHI_MAX])
+    robust = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST
+    q = loads[M.L_DYNAMIC_PRESSURE]
+    # dG_V/dC_T of eq 6.20a without the engine's slope: q/m (cos eps cos alpha - sin eps sin alpha)
+    g_ct = q / x[M.X_MASS] * (cos_eps * cos_a - sin_eps * sin_a)
+    if robust and abs(g_ct) > 1e-12:
+        # robust law 15: the increment of C_T that eq 6.19a asks for, inverted along the engine table
+        phi = V.engine_phi_for_ct(veh, ev.point, loads[M.L_MACH], q, phi0, (nu_v - vdot0) / g_ct, gnc[C.G_PHI_MAX])
+    else:
+        phi = throttle_indi_trig(phi0, nu_v, vdot0, dct, q, x[M.X_MASS], cos_eps, sin_eps, cos_a, sin_a,
+                                 gnc[C.G_PHI_MAX])
     # the axial load itself (body x, thrust along the vectored line): at a high angle of attack much
     # of the thrust goes into lift, so the speed cap alone lets the axial load exceed its limit
     # (thesis Table 8.6: 1 g0). The incremental engine model bounds the equivalence ratio.
-    gain_x = loads[M.L_DYNAMIC_PRESSURE] * dct * cos_eps
-    if gain_x > 1e-9:
-        axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
+    gain_x = q * dct * cos_eps
+    axial_room = gnc[C.G_NU_V_CAP] * x[M.X_MASS] - loads[M.L_F_AERO] - loads[M.L_F_THRUST]
+    if robust:
+        gain_ct = q * cos_eps  # the same bound, inverted along the table (law 15)
+        if gain_ct > 1e-9 and dct > 0.0:
+            phi = min(phi, V.engine_phi_for_ct(veh, ev.point, loads[M.L_MACH], q, phi0, axial_room / gain_ct,
+                                               gnc[C.G_PHI_MAX]))
+    elif gain_x > 1e-9:
         phi = min(phi, max(phi0 + axial_room / gain_x, 0.0))
-    if gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST:  # robust law 13: the cut-off located inside the coming step
+    if robust:  # robust law 13: the cut-off located inside the coming step
         phi *= RB.cutoff_fraction(fs[FS_ALTITUDE], speed * cos_sin(trig, T_GAMMA, fs[FS_FLIGHT_PATH_ANGLE])[1],
                                   gnc[C.G_H_CUTOFF],
                                   gnc[C.G_UPDATE_PERIOD])
@@ -666,3 +770,13 @@ def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
     stage_attitude_guidance_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_a, c_b)
     stage_rates_core(t, x, u_a, c_b, phase, ev, params, gnc, veh, u_b, c_a)
     stage_deflections_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_new, cmd)
+
+
+@entry_kernel
+def blend_pull_up(t, x, u_held, share, params, gnc, veh, ev, u_new):
+    """Robust law 16 (:func:`pull_up_share`): ``u_new``, the ascent chain's commands of this update, moved by
+    ``share`` toward those the pull-up chain gives from the same held commands (the whole chain of
+    :func:`gnc_update` in the pull-up phase, into ev.u_c); the commands vector stays the ascent's."""
+    gnc_update(t, x, u_held, C.PHASE_PULL_UP, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+    for k in range(u_new.shape[0]):
+        u_new[k] = u_new[k] + share * (ev.u_c[k] - u_new[k])
