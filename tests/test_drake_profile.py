@@ -41,8 +41,8 @@ def test_the_framework_floor_runs_the_same_diagram_with_no_kernel_at_all():
     sim = FixedStepRK4Simulator(d.diagram, context, dt=scenario.dt_s, limits=scenario.limits(), probe=d.probe)
     replaced = drake_profile.strip_kernels(d.diagram, sim)
     kernels = sorted(r.split("(")[1].rstrip(")") for r in replaced)
-    assert kernels == sorted(["plant_derivatives", "budget_rates", "environment_kernel", "phase_for", "pull_up_share",
-                              "blend_pull_up", "stage_throttle",
+    assert kernels == sorted(["plant_derivatives", "budget_rates", "environment_kernel", "phase_for", "phase_switch_share",
+                              "blend_next_phase", "stage_throttle",
                               "stage_trim", "stage_attitude_guidance", "stage_attitude_control", "termination_code"])
     run = sim.run(2.0)
     assert run.steps == 20 and run.reason == "duration_reached"

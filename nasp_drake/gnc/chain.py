@@ -131,43 +131,52 @@ def energy_pull_up_phase(previous_phase, t, x, env, params, gnc, mark_time, mark
 
 
 @kernel
-def pull_up_share(t, x, u_held, phase, params, gnc, veh, ev):
-    """Robust law 16: the share of the coming update period flown after the switch to the pull-up, in [0, 1).
+def phase_switch_share(t, x, u_held, phase, params, gnc, veh, ev):
+    """Robust law 16: the share of the coming update period flown after the next phase switch, in [0, 1).
 
-    The pull-up begins at the first update above the pull-up altitude with law 7's minimum speed reached
-    (thesis Fig 6.9), so the switch moves in whole periods as a decision changes, and the alpha command's step
-    to the pull-up node and the gains of eq 6.50b with it. In the last ascent update before the switch its
-    instant is located inside the coming period, tau = the later of (h_pull_up - h) / hdot and
-    (V_min - V) / Vdot (inertial speed, Vdot from the model at the held commands), and that update's commands
-    are those of the ascent and of the pull-up chain blended by 1 - tau / period (:func:`blend_pull_up`), as
-    law 13 does for the cut-off; 0 where the switch is not inside the coming period. The speed gate of law 7
-    only (law 14 decides otherwise). ``ev`` is scratch (its model evaluation is overwritten).
+    The pull-up begins at the first update above the pull-up altitude with law 7's minimum speed reached, and
+    the coast at the first update above the cut-off altitude (thesis Fig 6.9), so each switch moves in whole
+    periods as a decision changes, and with it the alpha command's step to the pull-up node and the gains of eq
+    6.50b, or the coast's surfaces driven to neutral and its RCS. In the last update before a switch its
+    instant is located inside the coming period: for the pull-up tau is the later of (h_pull_up - h) / hdot and
+    (V_min - V) / Vdot (inertial speed, Vdot from the model at the held commands), for the coast
+    (h_cutoff - h) / hdot; that update's commands are then those of this phase's chain moved by 1 - tau / period
+    toward those of the next phase's chain (:func:`blend_next_phase`), as law 13 does for the engine at the
+    cut-off. 0 where no switch falls inside the coming period, with the thesis laws, and for the pull-up under
+    law 14's energy rule. ``ev`` is scratch (its model evaluation is overwritten).
     """
-    if phase != C.PHASE_ASCENT or gnc[C.G_CONTROL_LAW] != C.LAW_ROBUST or gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY:
+    if gnc[C.G_CONTROL_LAW] != C.LAW_ROBUST or phase > C.PHASE_PULL_UP:
+        return 0.0
+    if phase == C.PHASE_ASCENT and gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY:
         return 0.0
     r0, r1, r2 = x[M.X_POSITION], x[M.X_POSITION + 1], x[M.X_POSITION + 2]
     v0, v1, v2 = x[M.X_VELOCITY], x[M.X_VELOCITY + 1], x[M.X_VELOCITY + 2]
     radius = math.sqrt(r0 ** 2 + r1 ** 2 + r2 ** 2)
     altitude = radius - params[M.P_R_EARTH]
     period = gnc[C.G_UPDATE_PERIOD]
+    switch_altitude = gnc[C.G_H_PULL_UP] if phase == C.PHASE_ASCENT else gnc[C.G_H_CUTOFF]
     tau = 0.0
-    if altitude < gnc[C.G_H_PULL_UP]:
+    if altitude < switch_altitude:
         climb = (r0 * v0 + r1 * v1 + r2 * v2) / radius  # the radial speed: the Earth's rotation adds none
         if climb <= 0.0:
             return 0.0
-        tau = (gnc[C.G_H_PULL_UP] - altitude) / climb
+        tau = (switch_altitude - altitude) / climb
         if tau >= period:
             return 0.0
-    speed = math.sqrt(v0 ** 2 + v1 ** 2 + v2 ** 2)
-    if not RB.pull_up_allowed(speed, gnc[C.G_PULL_UP_SPEED_MIN]):
-        M.environment_kernel(x, params, ev.env)
-        M.plant_derivatives(x, u_held, ev.env, params, veh, ev.point, ev.loads, ev.xdot)
-        rate = (v0 * ev.xdot[M.X_VELOCITY] + v1 * ev.xdot[M.X_VELOCITY + 1] + v2 * ev.xdot[M.X_VELOCITY + 2]) / speed
-        if rate <= 0.0:
-            return 0.0
-        tau = max(tau, (gnc[C.G_PULL_UP_SPEED_MIN] - speed) / rate)
-        if tau >= period:
-            return 0.0
+    elif phase == C.PHASE_PULL_UP:
+        return 0.0  # above the cut-off altitude the coast has begun (phase_for)
+    if phase == C.PHASE_ASCENT:
+        speed = math.sqrt(v0 ** 2 + v1 ** 2 + v2 ** 2)
+        if not RB.pull_up_allowed(speed, gnc[C.G_PULL_UP_SPEED_MIN]):
+            M.environment_kernel(x, params, ev.env)
+            M.plant_derivatives(x, u_held, ev.env, params, veh, ev.point, ev.loads, ev.xdot)
+            rate = (v0 * ev.xdot[M.X_VELOCITY] + v1 * ev.xdot[M.X_VELOCITY + 1]
+                    + v2 * ev.xdot[M.X_VELOCITY + 2]) / speed
+            if rate <= 0.0:
+                return 0.0
+            tau = max(tau, (gnc[C.G_PULL_UP_SPEED_MIN] - speed) / rate)
+            if tau >= period:
+                return 0.0
     return 1.0 - tau / period
 
 
@@ -773,10 +782,15 @@ def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
 
 
 @entry_kernel
-def blend_pull_up(t, x, u_held, share, params, gnc, veh, ev, u_new):
-    """Robust law 16 (:func:`pull_up_share`): ``u_new``, the ascent chain's commands of this update, moved by
-    ``share`` toward those the pull-up chain gives from the same held commands (the whole chain of
-    :func:`gnc_update` in the pull-up phase, into ev.u_c); the commands vector stays the ascent's."""
-    gnc_update(t, x, u_held, C.PHASE_PULL_UP, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+def blend_next_phase(t, x, u_held, share, phase, params, gnc, veh, ev, u_new):
+    """Robust law 16 (:func:`phase_switch_share`): ``u_new``, this phase's commands of the update, moved by
+    ``share`` toward those the next phase's chain gives from the same held commands (the whole chain of
+    :func:`gnc_update`, into ev.u_c); before the coast the equivalence ratio stays this phase's, which law 13
+    has already cut by the share of the period flown above the cut-off altitude. The commands vector stays
+    this phase's."""
+    following = phase + 1
+    gnc_update(t, x, u_held, following, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
     for k in range(u_new.shape[0]):
+        if following == C.PHASE_COAST and k == M.U_EQUIVALENCE_RATIO:
+            continue
         u_new[k] = u_new[k] + share * (ev.u_c[k] - u_new[k])

@@ -124,7 +124,7 @@ longitudinally; docs/control_robustness.md):
     launch-window selections). The C_T increment the law asks for is instead inverted exactly along the
     table's piecewise-linear phi axis at the current Mach and q; within one segment this is eq 6.19a itself.
     The axial-load bound is inverted the same way.
-16. **Pull-up switch inside the step** (chain.pull_up_share, chain.blend_pull_up). The pull-up begins at the
+16. **Pull-up switch inside the step** (chain.phase_switch_share, chain.blend_next_phase). The pull-up begins at the
     first update above the pull-up altitude with law 7's speed reached, so the switch (the alpha command's
     step to the pull-up node, the gains of eq 6.50b, the pull-up's deflection step limit) moves in whole
     0.1 s periods as a decision changes: steps of about 1 kg of payload and 45-50 m of apogee margin between

@@ -33,7 +33,7 @@ import numpy as np
 _SYSTEM_FILES = ("plant.py", "environment.py", "gnc.py")
 #: names of the compiled kernels the LeafSystems and the simulator call
 _KERNELS = ("plant_derivatives", "vehicle_loads", "environment_kernel", "budget_rates", "stage_throttle", "stage_trim",
-            "stage_attitude_guidance", "stage_attitude_control", "phase_for", "pull_up_share", "blend_pull_up",
+            "stage_attitude_guidance", "stage_attitude_control", "phase_for", "phase_switch_share", "blend_next_phase",
             "termination_code", "rk4_stage_state", "rk4_combine")
 
 

@@ -148,7 +148,7 @@ def build_ascent_diagram(vehicle, params, gnc, period=GNC_PERIOD_S, actuator_bia
         else:  # the chain starts from the held commands of the last update (the INDI u0)
             builder.Connect(hold.get_output_port(), stage.GetInputPort("held_actuators"))
         stages.append(stage)
-    # the last stage starts the pull-up chain from the held commands too where it blends it in (robust law 16)
+    # the last stage starts the next phase's chain from the held commands too where it blends it in (law 16)
     builder.Connect(hold.get_output_port(), stages[-1].GetInputPort("held_actuators"))
     builder.Connect(stages[-1].GetOutputPort("actuators_out"), hold.get_input_port())
     # the delta-V budget (thesis section 8.4): Drake's own Integrator of the plant's budget rates, so our RK4

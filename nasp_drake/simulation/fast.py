@@ -26,8 +26,8 @@ from ..runtime.jit import copy_into, copy_into_row, entry_kernel, kernel
 
 from ..model import budget as B
 from ..gnc import layout as C
-from ..gnc.chain import (blend_pull_up, energy_pull_up_phase, gnc_update, new_evaluation, phase_for,
-                         pull_up_share)
+from ..gnc.chain import (blend_next_phase, energy_pull_up_phase, gnc_update, new_evaluation, phase_for,
+                         phase_switch_share)
 from ..model.vehicle import bundle as V
 from ..model.vehicle import model as M
 from .integrator import rk4_combine, rk4_stage_state
@@ -266,9 +266,9 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
                 phase = phase_for(phase, env[M.E_ALTITUDE], gnc, math.sqrt(
                     x[M.X_VELOCITY] ** 2 + x[M.X_VELOCITY + 1] ** 2 + x[M.X_VELOCITY + 2] ** 2))
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
-            share = pull_up_share(t, x, u, phase, params, gnc, veh, ev)
-            if share > 0.0:  # robust law 16: the pull-up begins inside the coming period
-                blend_pull_up(t, x, u, share, params, gnc, veh, ev, u_new)
+            share = phase_switch_share(t, x, u, phase, params, gnc, veh, ev)
+            if share > 0.0:  # robust law 16: the next phase begins inside the coming period
+                blend_next_phase(t, x, u, share, phase, params, gnc, veh, ev, u_new)
             copy_into(u, u_new)
             for k in range(u.shape[0]):
                 u_applied[k] = u[k] + actuator_bias[k]

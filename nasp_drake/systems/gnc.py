@@ -115,7 +115,7 @@ class _GncStage(LeafSystem):
     _kernel = None
     #: the first stage of the chain reads the held actuator vector instead of a stage's signals
     _reads_held_actuators = False
-    #: the last stage blends in the pull-up chain where the pull-up begins inside the coming period (law 16)
+    #: the last stage blends in the next phase's chain where its switch falls inside the coming period (law 16)
     _blends_pull_up = False
 
     def __init__(self, vehicle: VehicleData, params, gnc):
@@ -134,10 +134,10 @@ class _GncStage(LeafSystem):
         u, c = np.zeros(M.U_SIZE), np.zeros(C.C_SIZE)
         if self._blends_pull_up:
             self._held = self.DeclareVectorInputPort("held_actuators", M.U_SIZE)
-            self._share = entry_point(chain.pull_up_share, 0.0, np.zeros(M.X_SIZE), u, 0, self._params, self._gnc,
+            self._share = entry_point(chain.phase_switch_share, 0.0, np.zeros(M.X_SIZE), u, 0, self._params, self._gnc,
                                       self._bundle, self._evaluation)
-            self._blend = entry_point(chain.blend_pull_up, 0.0, np.zeros(M.X_SIZE), u, 0.5, self._params, self._gnc,
-                                      self._bundle, self._evaluation, u)
+            self._blend = entry_point(chain.blend_next_phase, 0.0, np.zeros(M.X_SIZE), u, 0.5, 0, self._params,
+                                      self._gnc, self._bundle, self._evaluation, u)
         self._stage = entry_point(type(self)._kernel, 0.0, np.zeros(M.X_SIZE), u, c, 0, self._params, self._gnc,
                                   self._bundle, self._evaluation, u, c)
         self._signals = self.DeclareAbstractOutputPort(
@@ -163,7 +163,7 @@ class _GncStage(LeafSystem):
             share = self._share(context.get_time(), x, held, phase, self._params, self._gnc, self._bundle,
                                 self._evaluation)
             if share > 0.0:
-                self._blend(context.get_time(), x, held, share, self._params, self._gnc, self._bundle,
+                self._blend(context.get_time(), x, held, share, phase, self._params, self._gnc, self._bundle,
                             self._evaluation, out.actuators)
 
     def _calc_actuators(self, context, output: BasicVector):
