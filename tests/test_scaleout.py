@@ -208,8 +208,11 @@ def test_ctrl_c_on_a_local_cluster_stops_in_one_line_and_resume_finishes(tmp_pat
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "continue with: python -m nasp_drake.optimize --resume" in err, err
-    resumed = subprocess.run([sys.executable, "-m", "nasp_drake.optimize", "--resume", str(out), "--generations", "3",
-                              "--scheduler", "local:2", "--quiet"], capture_output=True, text=True, timeout=300)
+    # the runs went on to different generations before the interrupt reached them: extend both past the furthest
+    done = max(int(p.stem.split("_")[1]) for p in out.glob("t0_0s/seed_*/generations/gen_*.csv"))
+    resumed = subprocess.run([sys.executable, "-m", "nasp_drake.optimize", "--resume", str(out), "--generations",
+                              str(done + 1), "--scheduler", "local:2", "--quiet"], capture_output=True, text=True,
+                             timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     for seed in (100, 200):
-        assert (out / "t0_0s" / f"seed_{seed}" / "generations" / "gen_0003.csv").is_file()
+        assert (out / "t0_0s" / f"seed_{seed}" / "generations" / f"gen_{done + 1:04d}.csv").is_file()
