@@ -781,16 +781,23 @@ def gnc_update(t, x, u_held, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
     stage_deflections_core(t, x, u_b, c_a, phase, ev, params, gnc, veh, u_new, cmd)
 
 
+@kernel
+def blend_commands(share, following, u_next, u_new):
+    """``u_new`` moved by ``share`` toward ``u_next`` (the next phase's chain, robust law 16); before the coast
+    the equivalence ratio stays this phase's, which law 13 has already cut by the share of the period flown
+    above the cut-off altitude."""
+    for k in range(u_new.shape[0]):
+        if following == C.PHASE_COAST and k == M.U_EQUIVALENCE_RATIO:
+            continue
+        u_new[k] = u_new[k] + share * (u_next[k] - u_new[k])
+
+
 @entry_kernel
 def blend_next_phase(t, x, u_held, share, phase, params, gnc, veh, ev, u_new):
     """Robust law 16 (:func:`phase_switch_share`): ``u_new``, this phase's commands of the update, moved by
     ``share`` toward those the next phase's chain gives from the same held commands (the whole chain of
-    :func:`gnc_update`, into ev.u_c); before the coast the equivalence ratio stays this phase's, which law 13
-    has already cut by the share of the period flown above the cut-off altitude. The commands vector stays
-    this phase's."""
+    :func:`gnc_update`, into ev.u_c; :func:`blend_commands`). The commands vector stays this phase's. The Drake
+    Diagram's call; the fast path's loop makes the same two calls itself, so that it links one gnc_update."""
     following = phase + 1
     gnc_update(t, x, u_held, following, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
-    for k in range(u_new.shape[0]):
-        if following == C.PHASE_COAST and k == M.U_EQUIVALENCE_RATIO:
-            continue
-        u_new[k] = u_new[k] + share * (ev.u_c[k] - u_new[k])
+    blend_commands(share, following, ev.u_c, u_new)

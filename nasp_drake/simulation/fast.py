@@ -26,7 +26,7 @@ from ..runtime.jit import copy_into, copy_into_row, entry_kernel, kernel
 
 from ..model import budget as B
 from ..gnc import layout as C
-from ..gnc.chain import (blend_next_phase, energy_pull_up_phase, gnc_update, new_evaluation, phase_for,
+from ..gnc.chain import (blend_commands, energy_pull_up_phase, gnc_update, new_evaluation, phase_for,
                          phase_switch_share)
 from ..model.vehicle import bundle as V
 from ..model.vehicle import model as M
@@ -268,7 +268,9 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
             share = phase_switch_share(t, x, u, phase, params, gnc, veh, ev)
             if share > 0.0:  # robust law 16: the next phase begins inside the coming period
-                blend_next_phase(t, x, u, share, phase, params, gnc, veh, ev, u_new)
+                # chain.blend_next_phase's two calls, here: a second caller of gnc_update would compile it again
+                gnc_update(t, x, u, phase + 1, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+                blend_commands(share, phase + 1, ev.u_c, u_new)
             copy_into(u, u_new)
             for k in range(u.shape[0]):
                 u_applied[k] = u[k] + actuator_bias[k]
