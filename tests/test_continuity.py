@@ -19,30 +19,27 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake.campaign.pareto import feasible_mask
 from nasp_drake.campaign.problem import resolve_bounds
 from nasp_drake.gnc.decision import Decision
 from nasp_drake.simulation.evaluate import evaluate_batch
 from nasp_drake.simulation.scenario import AscentScenario
 
-ROOT = Path(__file__).resolve().parents[1] / "results" / "launch_window"
+#: the launch-window selections of commit 2e152c0 (robust laws 1-16), kept as fixed test cases: the committed
+#: campaign in results/launch_window moves on, these ascents do not
+ROOT = Path(__file__).resolve().parent / "data" / "launch_window_2e152c0"
 STEPS = 7  # decisions per line
 
 
 def _selection(t0):
     """The report's selection at t0, or (no selection within the tolerances there) the run's most accurate
     feasible ascent (smallest |node error|), from its last generation and refinement points."""
-    run = ROOT / "runs" / f"t0_{t0}s" / "seed_100"
-    meta = json.loads((run / "run.json").read_text())
+    meta = json.loads((ROOT / f"run_t0_{t0}s.json").read_text())
     names = meta["decision_names"]
-    selected = pd.read_csv(ROOT / "report" / "selected.csv").query("launch_time_s == @t0")
+    selected = pd.read_csv(ROOT / "selected.csv").query("launch_time_s == @t0")
     if len(selected):
         row = selected.iloc[0]
-    else:
-        parts = [pd.read_csv(p) for p in sorted(run.glob("generations/gen_*.csv")) + sorted(run.glob("refine_*.csv"))]
-        pool = pd.concat(parts, ignore_index=True)
-        pool = pool[feasible_mask(pool)]
-        row = pool.loc[pool["node_error_deg"].abs().idxmin()]
+    else:  # picked from that run's last generation and refinement points (tests/data/.../most_accurate_*.csv)
+        row = pd.read_csv(ROOT / f"most_accurate_t0_{t0}s.csv").iloc[0]
     return np.array(row[names], dtype=float), names, AscentScenario.from_record(meta["scenario"]), bool(meta["lateral"])
 
 

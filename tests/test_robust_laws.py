@@ -257,9 +257,9 @@ def test_the_throttle_does_not_chatter_where_the_speed_limit_takes_over(vehicle,
     from nasp_drake.simulation.evaluate import evaluate
     from nasp_drake.simulation.scenario import AscentScenario
 
-    root = Path(__file__).resolve().parents[1] / "results" / "launch_window"
-    meta = json.loads((root / "runs" / f"t0_{t0}s" / "seed_100" / "run.json").read_text())
-    row = pd.read_csv(root / "report" / "selected.csv").query("launch_time_s == @t0").iloc[0]
+    root = Path(__file__).resolve().parent / "data" / "launch_window_2e152c0"  # the selections of commit 2e152c0
+    meta = json.loads((root / f"run_t0_{t0}s.json").read_text())
+    row = pd.read_csv(root / "selected.csv").query("launch_time_s == @t0").iloc[0]
     decision = Decision.from_vector(row[meta["decision_names"]].to_numpy(float), lateral=True)
     result = evaluate(decision, AscentScenario.from_record(meta["scenario"]), vehicle, trajectory=True, log_every=1)
     assert result.termination_reason == "target_altitude_reached"

@@ -316,13 +316,17 @@ def _say(config: RunConfig, text: str):
 
 
 def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, resume=False,
-            evaluator=None) -> pd.DataFrame:
+            evaluator=None, initial_x=None, initial_source: str = "") -> pd.DataFrame:
     """One MOEA/D run, or its continuation (``resume``: from its checkpoint, up to ``config.generations``,
     which may be more than the run had: the algorithm state continues, so an extended run equals an
     uninterrupted one); returns the final population table.
 
     ``evaluator``: a pygmo user-defined bfe for the batches (nasp_drake.campaign.dask_bfe.DaskBatchEvaluator);
-    None evaluates them in this process."""
+    None evaluates them in this process.
+
+    ``initial_x``: decision vectors (rows, the problem's layout) that replace the first individuals of a new run's
+    random initial population (continuation across launch times: the accurate ascents of the neighbouring launch
+    times, nasp_drake.campaign.window); ``initial_source`` says where they come from (kept in run.json)."""
     import pygmo as pg
     from tqdm import tqdm
 
@@ -385,6 +389,13 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                               if resume or any(d.exists() for _, _, d in run_dirs(config)) else
                               f"interrupted during the initial population of {run_dir} (removed, nothing finished "
                               "there); run the command again")
+        seeded = []
+        if initial_x is not None and len(initial_x):
+            lo, hi = (np.asarray(b, dtype=float) for b in prob.get_bounds())
+            for i, x in enumerate(np.atleast_2d(np.asarray(initial_x, dtype=float))[:config.population]):
+                x = np.clip(x, lo, hi)  # pygmo refuses a vector outside the bounds
+                pop.set_x(i, x)
+                seeded.append([float(v) for v in x])
         algo = _make_algorithm(config, run_seed(seed, launch_time, "algorithm"))
         generation = 0
         problem = pop.problem.extract(AscentProblem)
@@ -401,6 +412,8 @@ def run_one(config: RunConfig, launch_time: float, seed: int, run_dir: Path, res
                 "code_fingerprint": fingerprints(config.tables),
                 "versions": versions(), "started_unix": time.time(), "finished_unix": None,
                 "decision_names": list(problem.names)}
+        if seeded:
+            meta["initial_individuals"] = {"source": initial_source, "x": seeded}
         atomic_write(run_json, json.dumps(meta, indent=2) + "\n")
         table = _population_table(problem, pop)
         atomic_write(run_dir / "generations" / "gen_0000.csv", table.to_csv(index=False))

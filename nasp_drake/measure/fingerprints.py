@@ -3,11 +3,11 @@
     python -m nasp_drake.measure.fingerprints OUT.json [--drake]     # fly the cases (about 2 minutes warm)
     python -m nasp_drake.measure.fingerprints --compare A.json B.json  # the cases flown or scored differently
 
-Run from a source checkout (it reads examples/ and results/launch_window/). Cases: the example ascent (both mass
+Run from a source checkout (it reads examples/ and tests/data/launch_window_2e152c0/). Cases: the example ascent (both mass
 presets), lateral decisions at t0 = -1 h and +1 h, elevon (0.5 deg) and thrust-vector (1 deg) biases, the
 thesis control law on the example, a lateral case and a biased one, a failing ascent with both laws, 12 jittered
 ascents flown as a batch (6 more with the thesis law), the launch-window selections of
-results/launch_window/report/selected.csv and, with --drake, the example through the Drake Diagram. Each case
+tests/data/launch_window_2e152c0/selected.csv (the launch-window selections of commit 2e152c0) and, with --drake, the example through the Drake Diagram. Each case
 records the hex of every float of the final state, f1, f2, payload and the Table 8.6 maxima, and (single
 ascents) a hash of the whole per-step trajectory, so a change of any step shows. docs/fingerprints_326b0f8.json
 holds the cases at commit 326b0f8.
@@ -80,8 +80,9 @@ def main(out, drake=False):
         res[f"batch_{i}"] = fp(r)
     for i, r in enumerate(evaluate_batch(jit[:6], th, veh)):
         res[f"thesis_batch_{i}"] = fp(r)
-    sel = pd.read_csv(ROOT / "results/launch_window/report/selected.csv")
-    meta = json.load(open(ROOT / "results/launch_window/runs/t0_0s/seed_100/run.json"))
+    # the launch-window selections of commit 2e152c0, kept as fixed cases (tests/data): the committed campaign moves on
+    sel = pd.read_csv(ROOT / "tests/data/launch_window_2e152c0/selected.csv")
+    meta = json.load(open(ROOT / "tests/data/launch_window_2e152c0/run_t0_0s.json"))
     names = meta["decision_names"]
     for _, row in sel.iterrows():
         s = dataclasses.replace(sc, launch_time_s=float(row.launch_time_s), take_off_mass_kg=133800.0, empty_mass_kg=58968.0,

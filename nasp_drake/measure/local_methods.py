@@ -1,0 +1,101 @@
+"""The local optimisers of the smooth ascent problem (nasp_drake.campaign.local) compared on the same budget of
+ascents, from the same starts: the measurement behind the default method.
+
+    python -m nasp_drake.measure.local_methods --campaign results/launch_window/runs --budget 300 \
+        --out docs/local_search.json
+
+Cases (each: the run directory whose problem is solved, and the start): a continuation start (a neighbouring
+launch time's selection flown at this launch time, which misses the node by the Earth's rotation in between)
+and a start from the run's own search (its selection). For each method and case: the best exact-orbit payload
+within the tolerances after 25, 50, 100, ... ascents, the ascents flown, the wall time (batches on all cores;
+COBYQA flies one ascent at a time), and the final node and inclination errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..campaign.local import METHODS, SmoothTarget, local_search, within
+
+#: (name, launch time of the problem [s], launch time whose selection starts it [s])
+CASES = (("+3600 from the +1800 selection", 3600, 1800), ("-7200 from the -3600 selection", -7200, -3600),
+         ("0 from its own selection", 0, 0), ("-1800 from its own selection", -1800, -1800))
+
+
+def local_box(problem):
+    """The local search's box: the run's bounds joined with thesis Tables 8.13-8.14 (the refinement's box)."""
+    from ..campaign.refine import thesis_box
+
+    tl, tu = thesis_box(problem)
+    return np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
+
+
+def convergence(log, target, limits, checkpoints):
+    ok = within(log, target, limits)
+    best = np.maximum.accumulate(np.where(ok, log["exact_orbit_payload_kg"].to_numpy(dtype=float), -np.inf))
+    return {int(n): (float(best[min(n, len(best)) - 1]) if np.isfinite(best[min(n, len(best)) - 1]) else None)
+            for n in checkpoints}
+
+
+def main(argv=None) -> int:
+    from ..campaign.refine import load_problem
+    from ..outcome.objectives import AXIAL_LOAD_LIMIT_G0
+
+    parser = argparse.ArgumentParser(prog="python -m nasp_drake.measure.local_methods", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--campaign", type=Path, default=Path("results/launch_window/runs"),
+                        help="campaign directory with t0_<t>s/seed_<s> runs (their checkpoint.pkl)")
+    parser.add_argument("--selections", type=Path, default=Path("results/launch_window/report"),
+                        help="directory of the report's selected_t0_<t>s.json (the starts)")
+    parser.add_argument("--seed", type=int, default=100, help="the runs' seed (default 100)")
+    parser.add_argument("--budget", type=int, default=300, help="ascents per method and case (default 300)")
+    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--out", type=Path, default=None, help="JSON file for the results")
+    args = parser.parse_args(argv)
+    checkpoints = [n for n in (25, 50, 100, 150, 200, 300, 400, 600, 800) if n <= args.budget] + [args.budget]
+    out = {"budget": args.budget, "machine": platform.node(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+           "cases": []}
+    for name, t0, start_t0 in CASES:
+        run = args.campaign / f"t0_{t0}s" / f"seed_{args.seed}"
+        start = args.selections / f"selected_t0_{start_t0}s.json"
+        if not (run / "checkpoint.pkl").exists() or not start.exists():
+            print(f"skipped {name}: {run}/checkpoint.pkl or {start} missing")
+            continue
+        problem = load_problem(run)
+        lower, upper = local_box(problem)
+        d = json.loads(start.read_text())
+        x0 = np.array([d[k] for k in problem.names], dtype=float)
+        s = problem.scenario.settings
+        limits = (s.dynamic_pressure_limit, s.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
+        target = SmoothTarget(lateral=problem.lateral)
+        case = {"case": name, "launch_time_s": t0, "start_from_s": start_t0, "methods": {}}
+        for method in args.methods:
+            t = time.perf_counter()
+            r = local_search(problem, x0, lower, upper, method=method, budget=args.budget, target=target)
+            wall = time.perf_counter() - t
+            log = r.log
+            row = log.iloc[int(np.flatnonzero((log[list(problem.names)].to_numpy() == r.x).all(axis=1))[0])]
+            case["methods"][method] = {
+                "best_payload_kg": r.payload_kg if r.met else None, "flown": r.flown, "wall_s": round(wall, 1),
+                "node_error_deg": float(row["node_error_deg"]), "inclination_error_deg": float(row["inclination_error_deg"]),
+                "apogee_margin_km": float(row["apogee_margin_m"]) / 1e3,
+                "start_payload_kg": float(log["exact_orbit_payload_kg"].iloc[0]),
+                "start_met": bool(within(log.iloc[:1], target, limits)[0]),
+                "convergence": convergence(log, target, limits, checkpoints)}
+            c = case["methods"][method]
+            print(f"{name:34s} {method:8s} best {c['best_payload_kg'] if c['best_payload_kg'] is not None else float('nan'):8.1f} kg "
+                  f"after {r.flown} ascents, {wall:5.1f} s; node {c['node_error_deg']:+.3f} deg; "
+                  f"by ascents flown {c['convergence']}", flush=True)
+        out["cases"].append(case)
+        if args.out:
+            args.out.write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,60 @@
+"""The launch-window command end to end on a tiny campaign (slow suite: it flies a few hundred ascents)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY = f"""lateral = true
+launch_times = [0.0, 600.0]
+population = 8
+generations = 1
+seeds = [100, 200]
+mass_preset = "thesis-ch8"
+mock_decision_vector = "{ROOT / 'examples' / 'decision_t0_0_reaches_orbit.json'}"
+[window]
+sobol = 4
+local_budget = 15
+inward_budget = 5
+"""
+
+
+@pytest.mark.slow
+def test_a_tiny_window_campaign_runs_continues_without_flying_again_and_refuses_other_settings(tmp_path, capsys):
+    from nasp_drake.window import main
+
+    config = tmp_path / "w.toml"
+    config.write_text(TINY)
+    out = tmp_path / "run"
+    assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 0
+    seeds = pd.read_csv(out / "report" / "seeds.csv")
+    assert sorted(zip(seeds["launch_time_s"], seeds["seed"])) == [(0.0, 100), (0.0, 200), (600.0, 100), (600.0, 200)]
+    # each seed is its own chain: its own global search (other initial populations) at t0 = 0
+    g100 = pd.read_csv(out / "t0_0s" / "seed_100" / "generations" / "gen_0000.csv")
+    g200 = pd.read_csv(out / "t0_0s" / "seed_200" / "generations" / "gen_0000.csv")
+    assert not g100["gamma_1_deg"].equals(g200["gamma_1_deg"])
+    # what is selected is within the tolerances and reached orbit
+    ok = seeds.dropna(subset=["exact_orbit_payload_kg"])
+    assert (ok["node_error_deg"].abs() <= 0.25).all() and (ok["inclination_error_deg"].abs() <= 0.1).all()
+    assert (ok["perigee_km"] >= 119.0).all()
+    report = (out / "report" / "report.md").read_text()
+    assert "Table 8.15" in report and "Fig 8.26" in report
+    flown = seeds["ascents_flown"].sum()
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("t0_*s/seed_*/refine_*.csv")}
+
+    # the same command again: every stage is finished, nothing is flown again
+    assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 0
+    again = pd.read_csv(out / "report" / "seeds.csv")
+    assert again["ascents_flown"].sum() == flown
+    assert {p: p.stat().st_mtime_ns for p in out.glob("t0_*s/seed_*/refine_*.csv")} == stamps
+    assert len(json.loads((out / "window.json").read_text())["sessions"]) == 2
+
+    # other settings into the same directory: refused, naming what differs
+    config.write_text(TINY.replace("sobol = 4", "sobol = 6"))
+    assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 2
+    assert "window.sobol" in capsys.readouterr().err
