@@ -110,7 +110,8 @@ def test_the_chain_goes_outward_and_knows_its_neighbours():
     assert order == [0.0, 600.0, -600.0, 1200.0, -1200.0, 1800.0, -1800.0, 3600.0, -3600.0, 7200.0, -7200.0]
     assert window.inner_neighbour(600.0, times) == 0.0 and window.inner_neighbour(-3600.0, times) == -1800.0
     assert window.inner_neighbour(0.0, times) is None
-    assert window.outer_neighbour(1800.0, times) == 3600.0 and window.outer_neighbour(-7200.0, times) is None
+    assert window.outer_neighbours(1800.0, times) == [3600.0] and window.outer_neighbours(-7200.0, times) == []
+    assert window.outer_neighbours(0.0, times) == [600.0, -600.0]
     # every launch time but 0 is reached from its inner neighbour, which comes earlier in the chain
     for t in order[1:]:
         assert order.index(window.inner_neighbour(t, times)) < order.index(t)

@@ -16,8 +16,9 @@ At each launch time of a chain:
    inclination tolerances and the apogee guard, from the inner neighbour's selection (flown at this launch time
    it misses the node by the Earth's rotation in between, which the search removes) and from the run's own
    ``local_starts`` best points;
-4. after the outward pass, an **inward pass**: each launch time that has an outer neighbour is searched again from
-   that neighbour's selection, so each launch time is reached from both sides where both exist.
+4. after the outward pass, an **inward pass** from the ends toward 0: each launch time that has an outer neighbour
+   is searched again from that neighbour's selection (t0 = 0 from both of its neighbours' selections, last), so
+   each launch time is reached from both sides where both exist.
 
 The selection of a launch time and seed is its feasible ascent (strict rule) with the most exact-orbit payload
 within the tolerances. Every stage writes its result as it finishes (generation files and checkpoint, then
@@ -144,12 +145,13 @@ def inner_neighbour(t0: float, launch_times) -> float | None:
     return max(side, key=abs)
 
 
-def outer_neighbour(t0: float, launch_times) -> float | None:
-    """The launch time next farther from 0 on the same side (None at the ends); for 0 the nearer of +-first."""
+def outer_neighbours(t0: float, launch_times) -> list[float]:
+    """The launch times next farther from 0 on the same side (none at the ends); for 0 the first on each side."""
     if t0 == 0.0:
-        return None
+        pos, neg = [t for t in launch_times if t > 0], [t for t in launch_times if t < 0]
+        return ([min(pos)] if pos else []) + ([max(neg)] if neg else [])
     side = [t for t in launch_times if (t > 0) == (t0 > 0) and abs(t) > abs(t0)]
-    return min(side, key=abs) if side else None
+    return [min(side, key=abs)] if side else []
 
 
 def run_dir(root: Path, t0: float, seed: int) -> Path:
@@ -260,7 +262,7 @@ def planned_ascents(config, settings: WindowSettings) -> int:
     starts = settings.local_starts + (1 if settings.continuation else 0)
     per_run = (config.population * (config.generations + 1) + settings.sobol + starts * settings.local_budget
                + settings.seed_population)
-    inward = sum(1 for t in times if outer_neighbour(t, times) is not None) * settings.inward_budget
+    inward = sum(len(outer_neighbours(t, times)) for t in times) * settings.inward_budget
     return len(config.seeds) * (len(times) * per_run + (inward if settings.continuation else 0))
 
 
@@ -314,14 +316,17 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
             _finish(config, directory, problem)
             tick(len(table), f"t0={t0:g}s seed={seed} local")
     if settings.continuation and settings.inward_budget > 0:
-        for t0 in reversed(times):
-            outer = outer_neighbour(t0, times)
+        for t0 in reversed(times):  # from the ends inward; t0 = 0 last, from both sides
+            outer = outer_neighbours(t0, times)
             directory = run_dir(root, t0, seed)
-            if outer is None or _done(directory, "inward"):
+            if not outer or _done(directory, "inward"):
                 continue
             problem = load_problem(directory)
-            chosen = selection(run_dir(root, outer, seed), problem.names, settings)
-            starts = [] if chosen is None else [chosen[list(problem.names)].to_numpy(dtype=float)]
+            starts = []
+            for o in outer:
+                chosen = selection(run_dir(root, o, seed), problem.names, settings)
+                if chosen is not None:
+                    starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
             key = json.loads((directory / "run.json").read_text())["run_key"]
             table = _search(problem, directory, "inward", starts, settings.inward_budget, settings, key + ":inward",
                             seed=int(seed) + 1000)
