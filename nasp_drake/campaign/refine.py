@@ -34,15 +34,38 @@ class RefineError(Exception):
 
 
 def load_problem(run_dir: Path):
-    """The run's AscentProblem, from its checkpoint (the exact scenario and bounds it was optimised with)."""
+    """The run's AscentProblem, from its checkpoint (the exact scenario and bounds it was optimised with), or, where
+    the checkpoint is not kept (a committed copy of a run), from its run.json (:func:`problem_from_record`)."""
     from .problem import AscentProblem
 
     path = Path(run_dir) / "checkpoint.pkl"
     if not path.exists():
-        raise RefineError(f"{run_dir}: no checkpoint.pkl (not a run directory of python -m nasp_drake.optimize)")
+        if (Path(run_dir) / "run.json").exists():
+            return problem_from_record(Path(run_dir) / "run.json")
+        raise RefineError(f"{run_dir}: no checkpoint.pkl nor run.json (not a run directory of python -m "
+                          "nasp_drake.optimize)")
     with open(path, "rb") as fh:
         state = pickle.load(fh)
     return state["population"].problem.extract(AscentProblem)
+
+
+def problem_from_record(run_json: Path):
+    """The AscentProblem a run.json describes: its recorded scenario and its configuration's bounds (the same
+    problem as the run's checkpoint holds)."""
+    from ..model.vehicle.tables import DEFAULT_TABLE_DIR
+    from ..simulation.scenario import AscentScenario
+    from .problem import AscentProblem
+
+    meta = json.loads(Path(run_json).read_text())
+    if "scenario" not in meta:
+        raise RefineError(f"{run_json}: no recorded scenario (written by an older version); its checkpoint.pkl is needed")
+    config = meta.get("config", {})
+    tables = meta.get("tables") or config.get("tables") or str(DEFAULT_TABLE_DIR)
+    if not Path(tables).is_dir():
+        tables = str(DEFAULT_TABLE_DIR)  # a run made on another machine: this installation's tables
+    return AscentProblem(AscentScenario.from_record(meta["scenario"]), lateral=bool(meta.get("lateral")),
+                         preset=config.get("bounds", "table-8.9"), bound_overrides=config.get("bound_overrides") or {},
+                         table_dir=tables)
 
 
 def thesis_box(problem) -> tuple[np.ndarray, np.ndarray]:

@@ -1,12 +1,12 @@
 """The local optimisers of the smooth ascent problem (nasp_drake.campaign.local) compared on the same budget of
 ascents, from the same starts: the measurement behind the default method.
 
-    python -m nasp_drake.measure.local_methods --campaign results/launch_window/runs --budget 300 \
-        --out docs/local_search.json
+    python -m nasp_drake.measure.local_methods --budget 300 --out docs/local_search.json
 
-Cases (each: the run directory whose problem is solved, and the start): a continuation start (a neighbouring
-launch time's selection flown at this launch time, which misses the node by the Earth's rotation in between)
-and a start from the run's own search (its selection). For each method and case: the best exact-orbit payload
+Cases (each: the problem of a run of the launch-window campaign of commit 2e152c0, kept in
+tests/data/launch_window_2e152c0 as run.json files and the selections, and a start): a continuation start (a
+neighbouring launch time's selection flown at this launch time, which misses the node by the Earth's rotation in
+between) and a start from the run's own search (its selection). For each method and case: the best exact-orbit payload
 within the tolerances after 25, 50, 100, ... ascents, the ascents flown, the wall time (batches on all cores;
 COBYQA flies one ascent at a time), and the final node and inclination errors.
 """
@@ -23,6 +23,7 @@ import numpy as np
 
 from ..campaign.local import METHODS, SmoothTarget, local_search, within
 
+FIXED_CASES = Path(__file__).resolve().parents[2] / "tests" / "data" / "launch_window_2e152c0"
 #: (name, launch time of the problem [s], launch time whose selection starts it [s])
 CASES = (("+3600 from the +1800 selection", 3600, 1800), ("-7200 from the -3600 selection", -7200, -3600),
          ("0 from its own selection", 0, 0), ("-1800 from its own selection", -1800, -1800))
@@ -44,15 +45,12 @@ def convergence(log, target, limits, checkpoints):
 
 
 def main(argv=None) -> int:
-    from ..campaign.refine import load_problem
+    from ..campaign.refine import problem_from_record
     from ..outcome.objectives import AXIAL_LOAD_LIMIT_G0
 
     parser = argparse.ArgumentParser(prog="python -m nasp_drake.measure.local_methods", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--campaign", type=Path, default=Path("results/launch_window/runs"),
-                        help="campaign directory with t0_<t>s/seed_<s> runs (their checkpoint.pkl)")
-    parser.add_argument("--selections", type=Path, default=Path("results/launch_window/report"),
-                        help="directory of the report's selected_t0_<t>s.json (the starts)")
-    parser.add_argument("--seed", type=int, default=100, help="the runs' seed (default 100)")
+    parser.add_argument("--cases", type=Path, default=FIXED_CASES,
+                        help="directory with run_t0_<t>s.json and selected.csv (default: the 2e152c0 campaign's)")
     parser.add_argument("--budget", type=int, default=300, help="ascents per method and case (default 300)")
     parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     parser.add_argument("--out", type=Path, default=None, help="JSON file for the results")
@@ -60,16 +58,13 @@ def main(argv=None) -> int:
     checkpoints = [n for n in (25, 50, 100, 150, 200, 300, 400, 600, 800) if n <= args.budget] + [args.budget]
     out = {"budget": args.budget, "machine": platform.node(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
            "cases": []}
+    import pandas as pd
+
+    selected = pd.read_csv(args.cases / "selected.csv")
     for name, t0, start_t0 in CASES:
-        run = args.campaign / f"t0_{t0}s" / f"seed_{args.seed}"
-        start = args.selections / f"selected_t0_{start_t0}s.json"
-        if not (run / "checkpoint.pkl").exists() or not start.exists():
-            print(f"skipped {name}: {run}/checkpoint.pkl or {start} missing")
-            continue
-        problem = load_problem(run)
+        problem = problem_from_record(args.cases / f"run_t0_{t0}s.json")
         lower, upper = local_box(problem)
-        d = json.loads(start.read_text())
-        x0 = np.array([d[k] for k in problem.names], dtype=float)
+        x0 = selected.query("launch_time_s == @start_t0").iloc[0][list(problem.names)].to_numpy(dtype=float)
         s = problem.scenario.settings
         limits = (s.dynamic_pressure_limit, s.heat_flux_limit, AXIAL_LOAD_LIMIT_G0)
         target = SmoothTarget(lateral=problem.lateral)
