@@ -27,7 +27,7 @@ def test_every_slot_has_a_unique_name_a_unit_and_a_meaning(layout):
 
 def test_the_kernel_constants_are_the_layouts_offsets():
     assert (M.X_POSITION, M.X_VELOCITY, M.X_QUAT, M.X_RATE, M.X_MASS, M.X_SIZE) == (0, 3, 6, 10, 13, 14)
-    assert M.U_SIZE == 9 and M.E_SIZE == 8 and M.E_GRAVITY == 5 and M.P_SIZE == 11
+    assert M.U_SIZE == 9 and M.E_SIZE == 8 and M.E_GRAVITY == 5 and M.P_SIZE == 12 and M.P_DENSITY_SCALE == 11
     assert M.L_COEFF + L.COEFF_SIZE == M.L_SIZE == len(M.LOAD_NAMES) == 34
     assert M.LOAD_NAMES[M.L_COEFF + L.COEFF_LIFT] == "CL" and M.LOAD_NAMES[M.L_M_RCS] == "rcs_moment_x_nm"
     assert C.G_SIZE == C.G_ALPHA_D + C.N_ALPHA_NODES and C.C_SIZE == 14

@@ -29,7 +29,7 @@ def evaluate(decision: Decision, scenario: AscentScenario, vehicle, trajectory=F
     from ..model.flight_state import FC_SIZE, flight_condition
     from .trajectory import command_columns, trajectory_row
 
-    params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
+    params = scenario.params(vehicle, decision)
     gnc = decision.gnc(scenario.settings)
     n_steps = int(round(scenario.duration_s / scenario.dt_s))
     bias = np.asarray(scenario.actuator_bias, dtype=float)
@@ -96,7 +96,7 @@ def evaluate_many(cases, vehicle) -> list[AscentResult]:
                             f"{type(scenario).__name__})")
     x0s = np.array([s.initial_vector(d) for d, s in cases])
     gncs = np.array([d.gnc(s.settings) for d, s in cases])
-    params_all = np.array([vehicle.params(s.initial_conditions(d).earth_rotation_angle()) for d, s in cases])
+    params_all = np.array([s.params(vehicle, d) for d, s in cases])
     dts = np.array([s.dt_s for _, s in cases], dtype=float)
     n_steps = np.array([int(round(s.duration_s / s.dt_s)) for _, s in cases], dtype=np.int64)
     terms = np.array([s.limits() for _, s in cases])

@@ -65,7 +65,7 @@ def _simulate_drake(scenario, decision, vehicle, trajectory, log_every, progress
 
     from .builders import build_ascent_diagram
 
-    params = vehicle.params(scenario.initial_conditions(decision).earth_rotation_angle())
+    params = scenario.params(vehicle, decision)
     diagram = build_ascent_diagram(vehicle, params, decision.gnc(scenario.settings),
                                    actuator_bias=np.asarray(scenario.actuator_bias, dtype=float))
     x0 = scenario.initial_vector(decision)

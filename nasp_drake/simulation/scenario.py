@@ -48,6 +48,7 @@ class AscentScenario:
     bank_offset_rad: float = 0.0  # [rad]
     mass_scale: float = 1.0  # [-] multiplies the take-off mass (the objectives keep the nominal one)
     actuator_bias: tuple = (0.0,) * 9  # added to the held commands before the plant (model.U_* order)
+    density_scale: float = 1.0  # [-] multiplies the US76 density and pressure (model.environment_kernel)
     # which runs the objectives fail and penalise (gnc.objectives.failure_code): "strict" = every run that
     # does not reach the target altitude or breaks a Table 8.6 limit by > 2 %; "thesis" = eq 5.14 as printed
     failure_rule: str = "strict"
@@ -67,6 +68,8 @@ class AscentScenario:
         if self.settings.update_period != self.dt_s:
             raise ValueError(f"the G&C update period ({self.settings.update_period} s) is the RK4 step dt_s "
                              f"({self.dt_s} s, section 7.2.3): replace both")
+        if not (math.isfinite(self.density_scale) and self.density_scale > 0.0):
+            raise ValueError(f"density_scale must be a positive finite factor, got {self.density_scale}")
         if not 0.0 < self.empty_mass_kg < self.take_off_mass_kg:
             raise ValueError(f"masses must satisfy 0 < empty ({self.empty_mass_kg} kg) < take-off "
                              f"({self.take_off_mass_kg} kg)")
@@ -80,6 +83,12 @@ class AscentScenario:
             heading=launch_heading(decision, base.latitude, self.settings) + self.heading_offset_rad,
             angle_of_attack=base.angle_of_attack + self.alpha_offset_rad,
             sideslip=base.sideslip + self.sideslip_offset_rad, bank=base.bank + self.bank_offset_rad)
+
+    def params(self, vehicle, decision: Decision) -> np.ndarray:
+        """The plant's parameter vector (model.P_* layout) of this scenario: the Earth's angle at take-off and the
+        atmosphere's density scale."""
+        return vehicle.params(self.initial_conditions(decision).earth_rotation_angle(),
+                              density_scale=float(self.density_scale))
 
     def initial_vector(self, decision: Decision) -> np.ndarray:
         s = initial_state(self.initial_conditions(decision))

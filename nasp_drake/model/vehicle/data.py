@@ -52,8 +52,9 @@ class VehicleData:
         self.bundle = build_bundle(self.bank, self.mass_table)
 
     def params(self, earth_angle_at_t0: float = 0.0, mu=MU_EARTH, j2=J2_EARTH, r_j2=R_J2_REFERENCE,
-               omega_earth=OMEGA_EARTH, r_earth=R_EARTH_MEAN) -> np.ndarray:
-        """Parameter vector (model.P_* layout); ``earth_angle_at_t0`` is the Earth rotation angle at t = 0 [rad]."""
+               omega_earth=OMEGA_EARTH, r_earth=R_EARTH_MEAN, density_scale=1.0) -> np.ndarray:
+        """Parameter vector (model.P_* layout); ``earth_angle_at_t0`` is the Earth rotation angle at t = 0 [rad],
+        ``density_scale`` multiplies the US76 density and pressure (model.environment_kernel)."""
         p = np.zeros(M.P_SIZE)
         g = self.geometry
         p[M.P_S_REF] = g["reference_area_m2"]
@@ -67,6 +68,7 @@ class VehicleData:
         p[M.P_OMEGA_EARTH] = omega_earth
         p[M.P_R_EARTH] = r_earth
         p[M.P_EARTH_ANGLE_AT_T0] = earth_angle_at_t0
+        p[M.P_DENSITY_SCALE] = density_scale
         return p
 
 

@@ -70,9 +70,10 @@ PARAMETER = VectorLayout("parameters", (
     ("omega_earth", 1, "rad/s", "Earth's rotation rate"),
     ("r_earth", 1, "m", "mean radius of the spherical Earth"),
     ("earth_angle_at_t0", 1, "rad", "Earth rotation angle at t = 0 (from the launch time)"),
+    ("density_scale", 1, "-", "multiplies the US76 density and pressure (1 = US76; atmosphere dispersions)"),
 ))
 (P_S_REF, P_B_REF, P_C_REF, P_COT_AFT_OF_MRC, P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH,
- P_R_EARTH, P_EARTH_ANGLE_AT_T0) = PARAMETER.offsets
+ P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_DENSITY_SCALE) = PARAMETER.offsets
 P_SIZE = PARAMETER.size
 
 COEFFICIENT = VectorLayout("aerodynamic coefficients", (

@@ -30,7 +30,7 @@ from .layout import (  # noqa: F401 - re-exported: the kernels read model.X_SIZE
     X_POSITION, X_VELOCITY, X_QUAT, X_RATE, X_MASS, X_SIZE, U_ELEVON_LEFT, U_ELEVON_RIGHT, U_RUDDER, U_CANARD,
     U_EQUIVALENCE_RATIO, U_THRUST_ELEVATION, U_RCS_X, U_RCS_Y, U_RCS_Z, U_SIZE, E_ALTITUDE, E_TEMPERATURE,
     E_PRESSURE, E_DENSITY, E_SPEED_OF_SOUND, E_GRAVITY, E_SIZE, P_S_REF, P_B_REF, P_C_REF, P_COT_AFT_OF_MRC,
-    P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH, P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_SIZE, L_ALPHA, L_BETA,
+    P_NOSE_RADIUS, P_MU, P_J2, P_R_J2, P_OMEGA_EARTH, P_R_EARTH, P_EARTH_ANGLE_AT_T0, P_DENSITY_SCALE, P_SIZE, L_ALPHA, L_BETA,
     L_AIRSPEED, L_MACH, L_DYNAMIC_PRESSURE, L_HEAT_FLUX, L_AXIAL_LOAD, L_THRUST, L_MASS_FLOW, L_X_CG, L_IXX, L_IYY,
     L_IZZ, L_F_AERO, L_M_AERO, L_F_THRUST, L_M_THRUST, L_M_RCS, L_COEFF, L_SIZE, LOAD_NAMES, COEFF_DRAG,
     COEFF_SIDE_FORCE, COEFF_LIFT, COEFF_ROLL, COEFF_PITCH, COEFF_YAW,
@@ -42,7 +42,13 @@ MIN_AIRSPEED = 1.0
 
 @kernel
 def environment_kernel(state, params, out):
-    """US76 atmosphere and J2 gravity at the vehicle (altitude above the mean sphere, thesis 4.1.1)."""
+    """US76 atmosphere and J2 gravity at the vehicle (altitude above the mean sphere, thesis 4.1.1).
+
+    ``params[P_DENSITY_SCALE]`` multiplies density and pressure alike (the temperature, and so the speed of
+    sound and the gas law, stay those of US76): an atmosphere denser or thinner than the standard one at every
+    altitude. The plant and the G&C read the same environment, as an air-data system measuring the actual
+    dynamic pressure would give them; 1 reproduces US76 to the bit.
+    """
     x, y, z = state[X_POSITION], state[X_POSITION + 1], state[X_POSITION + 2]
     altitude = math.sqrt(x * x + y * y + z * z) - params[P_R_EARTH]
     # the atmosphere is sampled inside its domain; leaving it is a termination condition
@@ -50,8 +56,9 @@ def environment_kernel(state, params, out):
     t_k, p, rho, a = us76_kernel(h)
     out[E_ALTITUDE] = altitude
     out[E_TEMPERATURE] = t_k
-    out[E_PRESSURE] = p
-    out[E_DENSITY] = rho
+    density_scale = params[P_DENSITY_SCALE]
+    out[E_PRESSURE] = p * density_scale
+    out[E_DENSITY] = rho * density_scale
     out[E_SPEED_OF_SOUND] = a
     gx, gy, gz = gravity_acceleration_xyz(x, y, z, params[P_MU], params[P_J2], params[P_R_J2])
     out[E_GRAVITY] = gx
