@@ -68,7 +68,7 @@ _CATALOGUE = [
                  _scenario_field("flight_path_angle_offset_rad", DEG), accepted=(-20.0, 20.0)),
     Perturbation("heading", "deg", "take-off heading (eqs 5.15-5.16 / 5.29)", (-1, -0.5, 0.5, 1),
                  _scenario_field("heading_offset_rad", DEG), accepted=(-180.0, 180.0)),
-    Perturbation("mass", "percent", "take-off mass (136,079 kg)", (-10, -5, -2, 2),
+    Perturbation("mass", "percent", "take-off mass (the scenario's; 133,800 kg in the campaign, thesis Table 8.4)", (-10, -5, -2, 2),
                  _scenario_field("mass_scale", relative=True), accepted=(-50.0, 50.0)),
     Perturbation("altitude", "m", "take-off altitude (0 m)", (100, 500, 1000),
                  _scenario_field("altitude_offset_m"), accepted=(0.0, 10000.0)),
@@ -96,6 +96,20 @@ _CATALOGUE = [
                  _decision_field("cutoff_altitude_km"), accepted=(-80.0, 80.0)),
     Perturbation("max_equivalence_ratio", "-", "decision parameter max_equivalence_ratio", (-0.1, -0.05, 0.05, 0.1),
                  _decision_field("max_equivalence_ratio"), accepted=(-2.0, 2.0)),
+    # the other decision parameters (thesis Tables 8.7 and 8.12), added to the selection's value
+    *[Perturbation(f"gamma_{i}", "deg", f"decision parameter gamma_{i}_deg (flight-path node {i})", (-0.1, 0.1),
+                   _decision_field(f"gamma_{i}_deg"), accepted=(-10.0, 10.0)) for i in range(1, 7)],
+    *[Perturbation(f"alpha_{i}", "deg", f"decision parameter alpha_{i}_deg (angle-of-attack node {i})", (-0.1, 0.1),
+                   _decision_field(f"alpha_{i}_deg"), accepted=(-10.0, 10.0)) for i in range(1, 4)],
+    Perturbation("delta_i0", "deg", "decision parameter delta_i0_deg (inclination offset of eq 5.29)", (-0.1, 0.1),
+                 _decision_field("delta_i0_deg"), accepted=(-45.0, 45.0)),
+    Perturbation("steepness", "-", "decision parameter steepness (sigmoid of eq 5.29)", (-0.1, 0.1),
+                 _decision_field("steepness"), accepted=(-5.0, 5.0)),
+    Perturbation("x_half", "-", "decision parameter x_half (sigmoid of eq 5.29)", (-0.01, 0.01),
+                 _decision_field("x_half"), accepted=(-0.5, 0.5)),
+    # the model around the vehicle: an atmosphere denser or thinner than US76 at every altitude
+    Perturbation("density", "percent", "US76 density and pressure (AscentScenario.density_scale)", (-10, -5, 5, 10),
+                 _scenario_field("density_scale", relative=True), accepted=(-50.0, 100.0)),
 ]
 CATALOGUE = {p.name: p for p in _CATALOGUE}
 

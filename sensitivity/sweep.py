@@ -70,19 +70,29 @@ def run_case(case: dict) -> dict:
         scenario = AscentScenario(launch_time_s=case["launch_time_s"], failure_rule=case.get("failure_rule", "strict"),
                                   duration_s=float(case.get("duration_s", 4000.0)))
     scenario, decision = catalogue.apply_all(scenario, decision, case["levels"])
-    result = evaluate(decision, scenario, _vehicle(case["tables"]), trajectory=True, log_every=case.get("log_every", 20))
+    with_trajectory = bool(case.get("trajectory", True))
+    result = evaluate(decision, scenario, _vehicle(case["tables"]), trajectory=with_trajectory,
+                      log_every=case.get("log_every", 20))
     traj = result.trajectory
+    curves = ({"t_s": traj["t_s"].tolist(), "altitude_m": traj["altitude_m"].tolist(),
+               "flight_path_angle_deg": traj["flight_path_angle_deg"].tolist()} if with_trajectory else {})
     return {
         "index": case["index"], "case_hash": case.get("case_hash") or case_key(case),
         **{f"level_{k}": v for k, v in case["levels"].items()},
         "termination_reason": result.termination_reason,
         "reached_target": result.termination_reason == "target_altitude_reached",
         "failed": bool(result.failed), "failure_reason": result.failure_reason,
-        "final_altitude_m": float(traj["altitude_m"].iloc[-1]), "payload_kg": result.payload_kg,
+        "final_altitude_m": result.final_altitude_m, "payload_kg": result.payload_kg,
         "f1": result.f1, "f2": result.f2, "max_dynamic_pressure_pa": result.max_dynamic_pressure_pa,
         "max_heat_flux_wm2": result.max_heat_flux_wm2, "max_axial_acceleration_g0": result.max_axial_acceleration_g0,
-        "t_s": traj["t_s"].tolist(), "altitude_m": traj["altitude_m"].tolist(),
+        "node_error_deg": result.node_error_deg, "inclination_error_deg": result.inclination_error_deg,
+        "apogee_margin_m": result.apogee_margin_m, "exact_orbit_payload_kg": result.exact_orbit_payload_kg,
+        "time_s": result.time_s, **curves,
     }
+
+
+#: the per-run time histories of run_case (kept in results.jsonl, left out of the tables)
+CURVES = ("t_s", "altitude_m", "flight_path_angle_deg")
 
 
 def _raise_interrupt(signum, frame):
@@ -398,7 +408,7 @@ def main(argv=None):
         return 130
     finally:
         signal.signal(signal.SIGTERM, previous)
-    table = pd.DataFrame([{k: v for k, v in r.items() if k not in ("t_s", "altitude_m")} for r in rows])
+    table = pd.DataFrame([{k: v for k, v in r.items() if k not in CURVES} for r in rows])
     if table.empty:
         print(f"error: none of the {len(cases)} run(s) finished; first error: {next(iter(errors.values()), '-')}",
               file=sys.stderr)
