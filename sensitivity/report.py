@@ -361,28 +361,37 @@ def one_at_a_time(study: Study, selections, laws, tol):
     return pd.DataFrame(table), curves
 
 
+def central_difference(lo: dict | None, hi: dict | None, h: float) -> dict:
+    """(f(x + h) - f(x - h)) / 2h of payload, node, inclination and apogee margin; NaN unless both sides reach
+    120 km without failing (across a termination the outcome jumps and has no derivative)."""
+    both = lo is not None and hi is not None and all(
+        r["termination_reason"] == "target_altitude_reached" and not r["failed"] for r in (lo, hi))
+    return {key: (hi[key] - lo[key]) / (2 * h) if both else float("nan")
+            for key in ("payload_kg", "node_error_deg", "inclination_error_deg", "apogee_margin_m")}
+
+
 def finite_differences(study: Study, selections, tol):
+    """Central differences at each FD_STEPS step h and at 10 h (the two agree where the outcome is smooth)."""
     cases, meta = [], []
     for sel in selections:
         base = _base(sel, sel.scenario.settings.control_law)
         for name, h in FD_STEPS.items():
-            for sign in (-1.0, 1.0):
-                cases.append({**base, "levels": {name: sign * h}})
-                meta.append((sel.launch_time_s, name, h, sign))
+            for scale in (1.0, 10.0):
+                for sign in (-1.0, 1.0):
+                    cases.append({**base, "levels": {name: sign * scale * h}})
+                    meta.append((sel.launch_time_s, name, scale, sign))
     rows = study.run(cases)
+    index = {m: i for i, m in enumerate(meta)}
     out = []
     for sel in selections:
         for name, h in FD_STEPS.items():
-            pair = {sign: rows.get(i) for i, (t0, n, _, sign) in enumerate(meta) if t0 == sel.launch_time_s and n == name}
-            lo, hi = pair.get(-1.0), pair.get(1.0)
             row = {"launch_time_s": sel.launch_time_s, "param": name, "unit": catalogue.get(name).unit, "step": h}
-            both = lo is not None and hi is not None and all(
-                r["termination_reason"] == "target_altitude_reached" and not r["failed"] for r in (lo, hi))
-            for key in ("payload_kg", "node_error_deg", "inclination_error_deg", "apogee_margin_m"):
-                row[f"d_{key}"] = (hi[key] - lo[key]) / (2 * h) if both else float("nan")
-            row["both_sides_reach_120km"] = both
-            row["minus_side"] = lo["termination_reason"] if lo else "error"
-            row["plus_side"] = hi["termination_reason"] if hi else "error"
+            for scale, suffix in ((1.0, ""), (10.0, "_10h")):
+                lo = rows.get(index[(sel.launch_time_s, name, scale, -1.0)])
+                hi = rows.get(index[(sel.launch_time_s, name, scale, 1.0)])
+                row.update({f"d_{k}{suffix}": v for k, v in central_difference(lo, hi, scale * h).items()})
+                row[f"minus_side{suffix}"] = lo["termination_reason"] if lo else "error"
+                row[f"plus_side{suffix}"] = hi["termination_reason"] if hi else "error"
             out.append(row)
     return pd.DataFrame(out)
 
@@ -548,15 +557,18 @@ def write_report(out: Path, ctx: dict):
                             if not r["reached_orbit"])
             L.append(f"| {t0:g} | {law} | {param} | {int(g['reached_orbit'].sum())} / {len(g)} | {bad or '-'} |")
     L += ["", "## Local derivatives to every decision parameter (finite_differences.csv)", "",
-          "Central differences (f(x + h) - f(x - h)) / 2h around each selection, robust G&C, step h per parameter "
-          "in its unit; blank where a side misses 120 km or fails (the derivative is then not defined there).", "",
-          "| t0 [s] | parameter | h | d payload [kg/unit] | d node [deg/unit] | d inclination [deg/unit] | "
-          "d apogee margin [km/unit] |", "|---|---|---|---|---|---|---|"]
+          "Central differences (f(x + h) - f(x - h)) / 2h around each selection with the run's G&C, step h per "
+          "parameter in its unit (FD_STEPS), and the same at 10 h: where the two disagree the outcome is not smooth "
+          "at that scale (a switch of the guidance, the pull-up or the cut-off moving by one update). Blank where a "
+          "side misses 120 km or fails (no derivative across a termination).", "",
+          "| t0 [s] | parameter | h | d payload [kg/unit] (h; 10 h) | d node [deg/unit] (h; 10 h) | "
+          "d inclination [deg/unit] | d apogee margin [km/unit] |", "|---|---|---|---|---|---|---|"]
     for _, r in fd.iterrows():
         def g(k, s=1.0):
             return "" if not np.isfinite(r[k]) else f"{r[k] * s:+.4g}"
-        L.append(f"| {r['launch_time_s']:g} | {r['param']} [{r['unit']}] | {r['step']:g} | {g('d_payload_kg')} | "
-                 f"{g('d_node_error_deg')} | {g('d_inclination_error_deg')} | {g('d_apogee_margin_m', 1e-3)} |")
+        L.append(f"| {r['launch_time_s']:g} | {r['param']} [{r['unit']}] | {r['step']:g} | {g('d_payload_kg')}; "
+                 f"{g('d_payload_kg_10h')} | {g('d_node_error_deg')}; {g('d_node_error_deg_10h')} | "
+                 f"{g('d_inclination_error_deg')} | {g('d_apogee_margin_m', 1e-3)} |")
     L += ["", "## Monte Carlo under joint dispersions (monte_carlo.csv, monte_carlo_draws.csv)", "",
           f"{ctx['draws']} draws, seed {ctx['seed']}, the same draws for every selection (common random numbers). "
           "Independent normal dispersions, one sigma:", "", "| perturbation | sigma | why |", "|---|---|---|"]

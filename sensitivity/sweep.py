@@ -10,7 +10,8 @@
 Writes ``DIR/results.jsonl`` as runs finish (a crashed worker loses only its run), then
 ``DIR/sweep.csv`` (one row per run: parameter, level, termination reason, reached target, failed
 and failure reason (gnc.objectives), final altitude, payload, f1, f2, maxima of dynamic pressure,
-heat flux and axial acceleration, and ``case_hash``), ``DIR/run.json`` and plots: altitude against
+heat flux and axial acceleration, node and inclination errors, apogee margin, payload to the exact
+target orbit, duration, and ``case_hash``), ``DIR/run.json`` and plots: altitude against
 time per level (cf. thesis Figs 9.17-9.29) and the outputs against the level; for Monte Carlo the
 success rate (runs that did not fail) with its 95 % Wilson interval, the payload distribution,
 scatter plots and (``--sobol``) first-order and total Sobol indices of the payload (Saltelli

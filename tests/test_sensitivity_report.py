@@ -199,3 +199,16 @@ def test_bad_report_flags_get_one_line(tmp_path, capsys, flags, needles):
 def test_a_folder_that_is_no_campaign_is_refused(tmp_path, capsys):
     _refused(capsys, ["--campaign", str(tmp_path), "--out", str(tmp_path / "o")], "not a campaign folder",
              "report/ and runs/")
+
+
+def test_central_differences_are_defined_only_where_both_sides_reach_120_km():
+    side = {"termination_reason": "target_altitude_reached", "failed": False, "payload_kg": 100.0,
+            "node_error_deg": 0.1, "inclination_error_deg": 0.0, "apogee_margin_m": 10.0}
+    hi = {**side, "payload_kg": 104.0, "node_error_deg": 0.3, "apogee_margin_m": 30.0}
+    d = R.central_difference(side, hi, 0.5)
+    assert d == {"payload_kg": 4.0, "node_error_deg": pytest.approx(0.2), "inclination_error_deg": 0.0,
+                 "apogee_margin_m": 20.0}
+    missed = {**hi, "termination_reason": "apogee_below_target"}
+    assert all(math.isnan(v) for v in R.central_difference(side, missed, 0.5).values())
+    assert all(math.isnan(v) for v in R.central_difference(side, {**hi, "failed": True}, 0.5).values())
+    assert all(math.isnan(v) for v in R.central_difference(None, hi, 0.5).values())
