@@ -250,8 +250,10 @@ def load_selection(campaign: Path, t0: float) -> Selection:
     if selected.is_file():
         table = pd.read_csv(selected)
         match = table[np.isclose(table["launch_time_s"], t0)]
-        if len(match):
+        if len(match) and "run_dir" in match:
             run_dir = campaign / "runs" / _t0_name(t0) / Path(str(match["run_dir"].iloc[0])).name
+        elif len(match) and "seed" in match:  # a launch-window campaign's report (python -m nasp_drake.window)
+            run_dir = campaign / "runs" / _t0_name(t0) / f"seed_{int(match['seed'].iloc[0])}"
     if run_dir is None or not run_dir.is_dir():
         seeds = sorted((campaign / "runs" / _t0_name(t0)).glob("seed_*"))
         if len(seeds) != 1:
@@ -268,7 +270,9 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
     decision vector, in decreasing payload; the selection itself is among them."""
     from nasp_drake.gnc.decision import Decision
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
-    files = [sel.run_dir / n for n in ("front.csv", "front_global.csv", "refine_local.csv", "refine_sobol.csv")]
+    # refine_*.csv.gz: the committed copies of a launch-window campaign's local searches (results/launch_window)
+    files = [sel.run_dir / n for n in ("front.csv", "front_global.csv", "refine_local.csv", "refine_sobol.csv",
+                                       "refine_inward.csv", "refine_local.csv.gz", "refine_inward.csv.gz")]
     files += sorted((sel.run_dir / "generations").glob("*.csv"))
     frames = []
     for f in files:

@@ -146,3 +146,28 @@ def test_seed_agreement_and_the_monotone_check():
     bad = window_report.monotone_violations(table.reset_index())
     # 3600 -> 7200: the median rises 5100 -> 5550 (450 kg), more than the larger spread there (400 kg)
     assert len(bad) == 1 and "+3600 -> +7200" in bad[0]
+
+
+def test_the_continuation_predictor_moves_the_lateral_parameters_onto_the_node():
+    """An ascent flown at another launch time misses the node: the predictor zeroes it in a few batches, moving
+    only delta_i0, b and x_1/2, and keeps the payload the quadratic gives there."""
+    names = ("gamma_1_deg", "delta_i0_deg", "steepness", "x_half")
+
+    class Lateral(_Analytic):
+        def __call__(self, problem, points):
+            points = np.atleast_2d(points)
+            self.calls += len(points)
+            d = points - 0.5
+            node = 30.0 * d[:, 1] + 2.0 * d[:, 3] + 3.0 + 5.0 * d[:, 1] ** 2  # 3 deg off at the start
+            payload = 6000.0 - 1000.0 * np.abs(node) - 5000.0 * (d ** 2).sum(axis=1)
+            return pd.DataFrame([{**dict(zip(names, x)), **_row(exact_orbit_payload_kg=p, node_error_deg=n)}
+                                 for x, p, n in zip(points, payload, node)])
+
+    f = Lateral()
+    f.names = names
+    flyer = local.Flyer(f, np.zeros(4), np.ones(4), budget=100, evaluate=f)
+    u = local.correct_node(flyer, np.full(4, 0.5), names, local.SmoothTarget(), LIMITS)
+    row = flyer.fly(u[None, :]).iloc[0]
+    assert abs(row["node_error_deg"]) <= 0.125
+    assert u[0] == 0.5  # gamma_1 is not a lateral parameter: untouched
+    assert flyer.flown <= 1 + 4 * (3 + 2 * 3)

@@ -269,11 +269,74 @@ def _run_cobyqa(flyer, u0, target, limits, radius0=0.05):
              options={"maxfev": 10**6, "initial_tr_radius": radius0, "final_tr_radius": 1e-4})
 
 
+LATERAL_PARAMETERS = ("delta_i0_deg", "steepness", "x_half")
+
+
+def correct_node(flyer, u0, names, target: SmoothTarget, limits, max_steps: int = 4, h: float = 0.01,
+                 max_move: float = 0.25):
+    """The predictor of a continuation: move the lateral parameters (delta_i0, b, x_1/2 of eqs 5.26-5.28) onto the
+    target node. Each step flies the forward-difference neighbours of the current point in these parameters (one
+    batch), then two Gauss-Newton corrections that zero the node error to first order, in one batch: delta_i0
+    alone, and the least change of all three (in the unit box; at most ``max_move`` long); it moves to whichever
+    has the better merit (:func:`merit`: the exact-orbit payload, which prices node and inclination errors, and the
+    constraints), halving both where neither improves. It stops within half the node tolerance or after
+    ``max_steps`` steps. Every ascent counts in the budget. Returns the start for the search."""
+    idx = [list(names).index(n) for n in LATERAL_PARAMETERS if n in names]
+    u = np.array(u0, dtype=float)
+    if not idx:
+        return u
+
+    def flown(points):
+        rows = flyer.fly(np.atleast_2d(points))
+        reached = (rows["termination_reason"] == "target_altitude_reached").to_numpy()
+        e = rows["node_error_deg"].to_numpy(dtype=float)
+        return np.where(reached & np.isfinite(e), e, np.nan), merit(rows, target, limits)
+
+    e0, m0 = flown(u)
+    best_u, best_e, best_m = u, float(e0[0]), float(m0[0])
+    for _ in range(max_steps):
+        if not math.isfinite(best_e) or abs(best_e) <= 0.5 * target.node_tolerance_deg:
+            break
+        steps = np.array([h if best_u[i] + h <= 1.0 else -h for i in idx])
+        probes = np.repeat(best_u[None, :], len(idx), axis=0)
+        for j, i in enumerate(idx):
+            probes[j, i] += steps[j]
+        g = (flown(probes)[0] - best_e) / steps
+        if not np.isfinite(g).all():
+            break
+        moves = []
+        if g[0] != 0.0:
+            m = np.zeros(len(idx))
+            m[0] = -best_e / g[0]
+            moves.append(m)
+        if g @ g > 0.0:
+            moves.append(-best_e * g / (g @ g))
+        if not moves:
+            break
+        moves = [m * min(1.0, max_move / float(np.linalg.norm(m))) for m in moves]
+        for _halving in range(3):
+            trials = np.repeat(best_u[None, :], len(moves), axis=0)
+            for j, m in enumerate(moves):
+                trials[j, idx] = np.clip(best_u[idx] + m, 0.0, 1.0)
+            e, m_ = flown(trials)
+            j = int(np.argmin(m_))
+            if m_[j] < best_m and math.isfinite(e[j]):
+                break
+            moves = [m * 0.5 for m in moves]
+        else:
+            break
+        best_u, best_e, best_m = trials[j], float(e[j]), float(m_[j])
+    return best_u
+
+
 def local_search(problem, x0, lower, upper, method: str = "cmaes", budget: int = 300,
                  target: SmoothTarget | None = None, seed: int = 0, sigma0: float = 0.05, popsize: int = 16,
-                 evaluate=None) -> LocalResult:
+                 evaluate=None, predict_node: bool = False) -> LocalResult:
     """Maximise the exact-orbit payload from ``x0`` within the run's box (lower, upper) by ``method``, flying at
-    most ``budget`` ascents (the last batch may go over by less than one batch). Returns the best point found."""
+    most ``budget`` ascents (the last batch may go over by less than one batch). Returns the best point found.
+
+    ``predict_node``: first move delta_i0 alone onto the target node (:func:`correct_node`; a continuation's start,
+    another launch time's ascent, misses it by what the Earth turned in between)."""
     if method not in METHODS:
         raise ValueError(f"unknown local method {method!r}; accepted: {', '.join(METHODS)}")
     if not (isinstance(budget, (int, np.integer)) and budget >= 1):
@@ -286,6 +349,8 @@ def local_search(problem, x0, lower, upper, method: str = "cmaes", budget: int =
     flyer = Flyer(problem, lower, upper, budget, evaluate=evaluate, label=method)
     u0 = flyer.to_u(x0)
     try:
+        if predict_node:
+            u0 = correct_node(flyer, u0, problem.names, target, limits)
         if method == "cmaes":
             _run_cmaes(flyer, u0, target, limits, sigma0, seed, popsize)
         elif method == "slsqp":

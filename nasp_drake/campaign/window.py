@@ -13,9 +13,10 @@ At each launch time of a chain:
 2. **Sobol sample** of the thesis's refined box (Tables 8.13-8.14; nasp_drake.refine), scrambled by a seed drawn
    from the refinement's seed, the run's seed and its launch time;
 3. **local search** (nasp_drake.campaign.local): the most payload to the exact target orbit within the node and
-   inclination tolerances and the apogee guard, from the inner neighbour's selection (flown at this launch time
-   it misses the node by the Earth's rotation in between, which the search removes) and from the run's own
-   ``local_starts`` best points;
+   inclination tolerances and the apogee guard, from the inner neighbour's selection (or, where it found none,
+   the next one in) and from the run's own ``local_starts`` best points (``root_starts`` at t0 = 0). Flown at
+   this launch time, another launch time's ascent misses the node by what the Earth turned in between: a
+   predictor moves its lateral parameters onto the node first (local.correct_node), then the search goes on;
 4. after the outward pass, an **inward pass** from the ends toward 0: each launch time that has an outer neighbour
    is searched again from that neighbour's selection (t0 = 0 from both of its neighbours' selections, last), so
    each launch time is reached from both sides where both exist.
@@ -59,6 +60,7 @@ class WindowSettings:
     local_method: str = "slsqp"  # nasp_drake.campaign.local.METHODS
     local_budget: int = 300  # ascents per local start
     local_starts: int = 1  # of the run's own points, besides the continuation start
+    root_starts: int = 3  # of the run's own points at t0 = 0, the root of every chain (no continuation start)
     inward_budget: int = 150  # ascents of the inward pass's local search
     continuation: bool = True
     seed_population: int = 6  # at most this many of the inner neighbour's accurate ascents join the population
@@ -68,7 +70,7 @@ class WindowSettings:
     refine_seed: int = 2022
 
     def check(self):
-        ints = {"sobol": (0, 100_000), "local_budget": (1, 1_000_000), "local_starts": (0, 100),
+        ints = {"sobol": (0, 100_000), "local_budget": (1, 1_000_000), "local_starts": (0, 100), "root_starts": (1, 100),
                 "inward_budget": (0, 1_000_000), "seed_population": (0, 100_000), "refine_seed": (0, 2**32 - 1)}
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
@@ -222,8 +224,9 @@ def own_starts(table: pd.DataFrame, names, problem, settings: WindowSettings, k:
 
 
 def _search(problem, directory: Path, name: str, starts, budget: int, settings: WindowSettings, key: str,
-            seed: int) -> pd.DataFrame:
-    """Local searches from each start (rows), written to ``refine_<name>.csv``; resumable through a memo."""
+            seed: int, predict=()) -> pd.DataFrame:
+    """Local searches from each start (rows), written to ``refine_<name>.csv``; resumable through a memo.
+    ``predict[i]``: start i is another launch time's ascent: its node is corrected first (local.correct_node)."""
     from .refine import LocalMemo
 
     memo = LocalMemo(problem, directory / f"refine_{name}.partial.csv", key)
@@ -231,7 +234,8 @@ def _search(problem, directory: Path, name: str, starts, budget: int, settings: 
     logs = []
     for i, x0 in enumerate(starts):
         r = local_search(problem, x0, lower, upper, method=settings.local_method, budget=budget,
-                         target=settings.target(problem.lateral), seed=seed + i, evaluate=memo.evaluate)
+                         target=settings.target(problem.lateral), seed=seed + i, evaluate=memo.evaluate,
+                         predict_node=bool(predict[i]) if i < len(predict) else False)
         logs.append(r.log.assign(local_start=i))
     (directory / f"refine_{name}.partial.csv").unlink(missing_ok=True)
     if not logs:  # nothing to start from (no neighbour's selection): recorded, so that a rerun does not ask again
@@ -262,8 +266,9 @@ def planned_ascents(config, settings: WindowSettings) -> int:
     starts = settings.local_starts + (1 if settings.continuation else 0)
     per_run = (config.population * (config.generations + 1) + settings.sobol + starts * settings.local_budget
                + settings.seed_population)
+    root = config.population * (config.generations + 1) + settings.sobol + settings.root_starts * settings.local_budget
     inward = sum(len(outer_neighbours(t, times)) for t in times) * settings.inward_budget
-    return len(config.seeds) * (len(times) * per_run + (inward if settings.continuation else 0))
+    return len(config.seeds) * ((len(times) - 1) * per_run + root + (inward if settings.continuation else 0))
 
 
 def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=print) -> list[dict]:
@@ -302,17 +307,24 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
             tick(settings.sobol, f"t0={t0:g}s seed={seed} Sobol")
         if not _done(directory, "local"):
             starts = []
-            if settings.continuation and inner is not None:
-                chosen = selection(run_dir(root, inner, seed), problem.names, settings)
+            # the continuation start: the selection of the nearest launch time toward 0 that has one (the inner
+            # neighbour, or the next one in where the neighbour found none)
+            inner_t = inner
+            while settings.continuation and inner_t is not None:
+                chosen = selection(run_dir(root, inner_t, seed), problem.names, settings)
                 if chosen is not None:
                     starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
-            # without a continuation start (t0 = 0, or a neighbour with no selection) the run's own best point
-            # next in line takes its place
-            k = settings.local_starts + (1 if settings.continuation and not starts else 0)
+                    break
+                inner_t = inner_neighbour(inner_t, times)
+            n_continuation = len(starts)
+            # t0 = 0 (the root of the chain) has root_starts of its own; elsewhere, without a continuation start,
+            # the run's own best point next in line takes its place
+            k = (settings.root_starts if t0 == 0.0 else
+                 settings.local_starts + (1 if settings.continuation and not starts else 0))
             own = own_starts(flown_points(directory), problem.names, problem, settings, k)
             starts += list(own)
             table = _search(problem, directory, "local", starts, settings.local_budget, settings, key + ":local",
-                            seed=int(seed))
+                            seed=int(seed), predict=[True] * n_continuation)
             _finish(config, directory, problem)
             tick(len(table), f"t0={t0:g}s seed={seed} local")
     if settings.continuation and settings.inward_budget > 0:
@@ -329,7 +341,7 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
                     starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
             key = json.loads((directory / "run.json").read_text())["run_key"]
             table = _search(problem, directory, "inward", starts, settings.inward_budget, settings, key + ":inward",
-                            seed=int(seed) + 1000)
+                            seed=int(seed) + 1000, predict=[True] * len(starts))
             if not table.empty:
                 _finish(config, directory, problem)
             tick(len(table), f"t0={t0:g}s seed={seed} inward")
