@@ -14,9 +14,12 @@ the run it came from (``runs/t0_<t0>s/seed_*``, whose settings every ascent here
    parameter (central differences, steps in :data:`FD_STEPS`);
 3. flies a Monte Carlo of the selection under the joint dispersions of :data:`DISPERSIONS` and counts the
    draws that reach the target orbit (:func:`reached_orbit`), with the 95 % Wilson interval;
-4. searches the run's feasible points, in decreasing payload, for the first whose Monte-Carlo probability of
-   reaching the target orbit is at least ``--min-probability`` with a lower Wilson bound of at least
-   ``--min-wilson-low`` over ``--draws`` draws (:func:`robust_search`; the same draws for every candidate).
+4. searches the run's feasible points that trade payload against margin (:func:`nondominated`), in decreasing
+   payload, for the first whose Monte-Carlo probability of reaching the target orbit is at least
+   ``--min-probability`` with a lower Wilson bound of at least ``--min-wilson-low`` over ``--draws`` draws
+   (:func:`robust_search`; the same draws for every candidate);
+5. refines the selection for robustness with the campaign's local search under margins for what the
+   dispersions take (:func:`robust_refinement`), and reports the accepted point with the most payload.
 
 Every ascent goes through sensitivity.sweep's ``run_case`` and its result store (``OUT/runs/results.jsonl``,
 reused by full-case hash), on local processes or a Dask cluster. Writes ``one_at_a_time.csv``,
@@ -213,6 +216,86 @@ def robust_search(n_candidates: int, count_reached, screen_draws: int, draws: in
     return None, log
 
 
+# ------------------------------------------------------------------ robust refinement: dispersion margins on the
+# smooth problem (nasp_drake.campaign.local)
+
+#: the quantile of a Monte Carlo's losses that the margins cover (between the worst and the second-worst of 200
+#: draws: a robust point may miss 1 % of the draws), and the safety factor laid on it
+MARGIN_QUANTILE = 0.995
+MARGIN_FACTOR = 1.1
+
+
+@dataclass(frozen=True)
+class Losses:
+    """What the dispersions take from a point: its apogee margin [km], and how far they move its node and
+    inclination errors [deg] (the MARGIN_QUANTILE quantile over the draws)."""
+
+    apogee_km: float
+    node_deg: float
+    inclination_deg: float
+
+    def max(self, other: "Losses") -> "Losses":
+        return Losses(max(self.apogee_km, other.apogee_km), max(self.node_deg, other.node_deg),
+                      max(self.inclination_deg, other.inclination_deg))
+
+
+def dispersion_losses(nominal: dict, draws: pd.DataFrame) -> Losses:
+    """The losses of one point from its unperturbed outcome ``nominal`` (apogee_margin_m, node_error_deg,
+    inclination_error_deg) and its Monte-Carlo draws: apogee over every draw (a draw that fails early has the
+    apogee margin its state had: a miss), node and inclination over the draws that reached 120 km unfailed."""
+    q = lambda s: float(np.nanquantile(s, MARGIN_QUANTILE)) if np.isfinite(s).any() else 0.0  # noqa: E731
+    apogee = (float(nominal["apogee_margin_m"]) - draws["apogee_margin_m"].to_numpy(dtype=float)) / 1e3
+    ok = draws["reached_target_altitude"].astype(bool) & ~draws["failed"].astype(bool)
+    node = np.abs(draws.loc[ok, "node_error_deg"].to_numpy(dtype=float) - float(nominal["node_error_deg"]))
+    incl = np.abs(draws.loc[ok, "inclination_error_deg"].to_numpy(dtype=float) - float(nominal["inclination_error_deg"]))
+    return Losses(max(0.0, q(apogee)), q(node) if len(node) else 0.0, q(incl) if len(incl) else 0.0)
+
+
+def refined_target(losses: Losses, tol, lateral: bool):
+    """The local search's constraints that leave room for ``losses``: apogee guard MARGIN_FACTOR x the apogee loss
+    (+1 km, at most 100 km), node and inclination tolerances narrowed by MARGIN_FACTOR x their losses (to no less
+    than a fifth of the tolerance)."""
+    from nasp_drake.campaign.local import SmoothTarget
+    return SmoothTarget(node_tolerance_deg=max(0.2 * tol[0], tol[0] - MARGIN_FACTOR * losses.node_deg),
+                        inclination_tolerance_deg=max(0.2 * tol[1], tol[1] - MARGIN_FACTOR * losses.inclination_deg),
+                        apogee_guard_km=min(100.0, 1.0 + MARGIN_FACTOR * losses.apogee_km), lateral=lateral)
+
+
+def robust_refinement(losses: Losses, tol, lateral: bool, search, monte_carlo, rounds: int, screen_draws: int,
+                      draws: int, min_probability=0.99, min_wilson_low=0.95):
+    """Robust refinement by margins: round k maximises the exact-orbit payload under :func:`refined_target` of the
+    losses known so far (``search(target, k)`` -> (decision or None, its unperturbed outcome dict, info dict)),
+    screens the result on ``screen_draws`` draws and confirms it on ``draws`` as :func:`robust_search` does
+    (``monte_carlo(decision, n)`` -> the first n draws' outcomes); a point that does not pass adds its own losses
+    to the next round's. Returns (round accepted or None, its decision, log rows)."""
+    allowance = screen_allowance(screen_draws, min_probability)
+    log = []
+    for k in range(rounds):
+        target = refined_target(losses, tol, lateral)
+        decision, nominal, info = search(target, k)
+        row = {"round": k, "apogee_guard_km": target.apogee_guard_km, "node_tolerance_deg": target.node_tolerance_deg,
+               "inclination_tolerance_deg": target.inclination_tolerance_deg, **info}
+        if decision is None:
+            log.append({**row, "screen_passed": False})
+            break
+        d = monte_carlo(decision, screen_draws)
+        ok = int(d["reached_orbit"].sum())
+        row.update(screen_draws=screen_draws, screen_reached=ok, screen_passed=screen_draws - ok <= allowance,
+                   screen_missed_120km=int((~d["reached_target_altitude"].astype(bool)).sum()))
+        if row["screen_passed"]:
+            d = monte_carlo(decision, draws)
+            reached = int(d["reached_orbit"].sum())
+            low, high = wilson_interval(reached, draws)
+            row.update(draws=draws, reached=reached, probability=reached / draws, wilson_low=low, wilson_high=high,
+                       accepted=passes(reached, draws, min_probability, min_wilson_low))
+            if row["accepted"]:
+                log.append(row)
+                return k, decision, log
+        log.append(row)
+        losses = losses.max(dispersion_losses(nominal, d))
+    return None, None, log
+
+
 # ------------------------------------------------------------------ the campaign's selections
 
 
@@ -264,10 +347,23 @@ def load_selection(campaign: Path, t0: float) -> Selection:
     return Selection(float(t0), decision, run_dir, record.scenario, run_tables(record))
 
 
+def nondominated(payload, apogee_margin, node_room) -> np.ndarray:
+    """Mask of the points no other point beats in all three of payload, apogee margin and node room (tolerance
+    minus |node error|) while being better in one: the candidates a robust search needs, one per trade of
+    payload against margin (the points right behind the best payload are near-copies of it, on the same edge)."""
+    P, A, N = (np.asarray(v, dtype=float) for v in (payload, apogee_margin, node_room))
+    keep = np.ones(len(P), bool)
+    for i in range(len(P)):
+        dominated = (P >= P[i]) & (A >= A[i]) & (N >= N[i]) & ((P > P[i]) | (A > A[i]) | (N > N[i]))
+        keep[i] = not dominated.any()
+    return keep
+
+
 def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_tolerance_deg: float,
-                        limit: int) -> pd.DataFrame:
+                        limit: int, front_only: bool = True) -> pd.DataFrame:
     """The run's feasible points (front, refinement, generations) within the tolerances, one row per distinct
-    decision vector, in decreasing payload; the selection itself is among them."""
+    decision vector, in decreasing payload; with ``front_only`` only those :func:`nondominated` in payload, apogee
+    margin and node room. The selection itself is among them."""
     from nasp_drake.gnc.decision import Decision
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
     # refine_*.csv.gz: the committed copies of a launch-window campaign's local searches (results/launch_window)
@@ -285,6 +381,10 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
           & (table["node_error_deg"].abs() <= node_tolerance_deg)
           & (table["inclination_error_deg"].abs() <= inclination_tolerance_deg))
     table = table[ok].drop_duplicates(subset=names).sort_values("payload_kg", ascending=False, kind="stable")
+    if front_only and len(table):
+        apogee = table["apogee_margin_m"] if "apogee_margin_m" in table else np.zeros(len(table))
+        table = table[nondominated(table["payload_kg"], apogee,
+                                   node_tolerance_deg - table["node_error_deg"].abs())]
     rows = []
     for _, r in table.iterrows():
         try:
@@ -430,6 +530,45 @@ def mc_summary(draws: pd.DataFrame, nominal_payload: float) -> dict:
             "payload_p05_reached_kg": q(good["payload_kg"], 5), "payload_p50_reached_kg": q(good["payload_kg"], 50),
             "node_error_p05_deg": q(draws["node_error_deg"], 5), "node_error_p50_deg": q(draws["node_error_deg"], 50),
             "node_error_p95_deg": q(draws["node_error_deg"], 95)}
+
+
+def _refine_robust(study: Study, sel: Selection, law: str, samples: pd.DataFrame, tol, args, nominal, nominal_draws):
+    """:func:`robust_refinement` for one selection: the run's problem (its run.json), the local search
+    (SLSQP then compass) in the run's box joined with thesis Tables 8.13-8.14, each round started from the last
+    round's point, ``args.robust_budget`` ascents per round. Returns (round, decision, log rows, flown table)."""
+    from nasp_drake.campaign.local import local_search
+    from nasp_drake.campaign.refine import problem_from_record, thesis_box
+    from nasp_drake.gnc.decision import Decision
+
+    problem = problem_from_record(sel.run_dir / "run.json")
+    tl, tu = thesis_box(problem)
+    lower, upper = np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
+    names = list(problem.names)
+    state = {"x": np.array([getattr(sel.decision, n) for n in names], dtype=float)}
+    tables = []
+
+    def search(target, k):
+        r = local_search(problem, state["x"], lower, upper, method="slsqp+compass", budget=args.robust_budget,
+                         target=target, seed=args.seed + k)
+        tables.append(r.log.assign(robust_round=k, apogee_guard_km=target.apogee_guard_km,
+                                   node_tolerance_deg=target.node_tolerance_deg,
+                                   inclination_tolerance_deg=target.inclination_tolerance_deg))
+        info = {"local_flown": r.flown, "local_wall_s": r.wall_s}
+        if not r.met:
+            return None, None, {**info, "note": "no flown point met the margins"}
+        state["x"] = r.x
+        row = r.log[(r.log[names].to_numpy(dtype=float) == r.x).all(axis=1)].iloc[0]
+        info.update(payload_kg=float(row["payload_kg"]), exact_orbit_payload_kg=float(row["exact_orbit_payload_kg"]),
+                    node_error_deg=float(row["node_error_deg"]), apogee_margin_m=float(row["apogee_margin_m"]))
+        return Decision(**dict(zip(names, map(float, r.x))), lateral=problem.lateral), row.to_dict(), info
+
+    def monte_carlo(decision, n):
+        return mc_rows(study, sel, law, samples, n, decision, tol, "robust refinement")
+
+    losses = dispersion_losses(nominal.to_dict(), nominal_draws)
+    k, decision, log = robust_refinement(losses, tol, problem.lateral, search, monte_carlo, args.robust_rounds,
+                                         args.screen_draws, args.draws, args.min_probability, args.min_wilson_low)
+    return k, decision, log, (pd.concat(tables, ignore_index=True) if tables else pd.DataFrame())
 
 
 # ------------------------------------------------------------------ writing
@@ -592,21 +731,50 @@ def write_report(out: Path, ctx: dict):
                  f"| {r['node_out_of_tolerance']} | {r['payload_p05_kg']:,.0f} / {r['payload_p50_kg']:,.0f} | "
                  f"{r['node_error_p05_deg']:+.2f} / {r['node_error_p50_deg']:+.2f} / {r['node_error_p95_deg']:+.2f} |")
     L += ["", "## A robust selection (robust_candidates.csv)", "",
-          f"The run's feasible points within the tolerances, in decreasing payload (at most {ctx['max_candidates']}), "
+          "The run's feasible points within the tolerances that no other feasible point beats in payload, apogee "
+          "margin and node room (tolerance minus |node error|) together, in decreasing payload (at most "
+          f"{ctx['max_candidates']}), "
           f"screened {ctx['batch']} at a time on the first {ctx['screen_draws']} draws (a candidate with more than "
           f"{screen_allowance(ctx['screen_draws'], ctx['min_probability'])} misses is dropped); the first survivor is "
           f"flown on all {ctx['draws']} draws and accepted if its probability is >= {ctx['min_probability']:g} and "
           f"its lower Wilson bound >= {ctx['min_wilson_low']:g}.", "",
+          f"Then the robust refinement (up to {ctx['robust_rounds']} rounds of {ctx['robust_budget']} ascents): the "
+          "local search of the launch-window campaign (SLSQP then compass, most payload to the exact target orbit) "
+          "from the selection, with margins for what the dispersions take: an apogee guard of "
+          f"{MARGIN_FACTOR:g} x the apogee margin the Monte Carlo's draws lose (their {MARGIN_QUANTILE:g} quantile) "
+          "+ 1 km, and the node and inclination tolerances narrowed by the same factor x how far the draws move "
+          "them. Each round's point is screened and confirmed as above; one that fails adds its own losses to the "
+          "next round's margins. The robust selection is the accepted point with the most payload.", "",
           "| t0 [s] | nominal payload [kg] | robust payload [kg] | cost of robustness [kg] | robust: probability "
-          "[Wilson] | candidates screened | robust decision |", "|---|---|---|---|---|---|---|"]
+          "[Wilson] | run's points screened | refinement rounds | robust decision |",
+          "|---|---|---|---|---|---|---|---|"]
     for t0, info in ctx["robust"].items():
+        rounds = info.get("refinement_rounds", 0)
         if info["chosen"] is None:
-            L.append(f"| {t0:g} | {info['nominal_payload_kg']:,.0f} | none found | - | - | {info['screened']} | - |")
+            L.append(f"| {t0:g} | {info['nominal_payload_kg']:,.0f} | none found | - | - | {info['screened']} | "
+                     f"{rounds} | - |")
         else:
             L.append(f"| {t0:g} | {info['nominal_payload_kg']:,.0f} | {info['payload_kg']:,.0f} | "
                      f"{info['nominal_payload_kg'] - info['payload_kg']:,.0f} | {info['probability']:.3f} "
-                     f"[{info['wilson_low']:.3f}, {info['wilson_high']:.3f}] | {info['screened']} | "
+                     f"[{info['wilson_low']:.3f}, {info['wilson_high']:.3f}] | {info['screened']} | {rounds} | "
                      f"`robust_t0_{t0:g}s.json` ({info['source']}) |")
+    rows = [r for r in ctx["candidates"] if r.get("source") == "robust refinement"]
+    if rows:
+        L += ["", "The refinement's rounds (robust_candidates.csv, source `robust refinement`; every ascent its local "
+              "searches flew in robust_refinement_t0_<t0>s.csv.gz):", "",
+              "| t0 [s] | round | apogee guard [km] | node / inclination tolerance [deg] | ascents | payload [kg] | "
+              "apogee margin [km] | node [deg] | screening | confirmation [Wilson] | accepted |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            fin = lambda v: isinstance(v, (int, float)) and math.isfinite(v)  # noqa: E731
+            conf = (f"{r['reached']}/{r['draws']} [{r['wilson_low']:.3f}, {r['wilson_high']:.3f}]"
+                    if fin(r.get("draws")) else "-")
+            L.append(f"| {r['launch_time_s']:g} | {r['round']} | {r['apogee_guard_km']:.1f} | "
+                     f"{r['node_tolerance_deg']:.3f} / {r['inclination_tolerance_deg']:.3f} | {r.get('local_flown', '-')} | "
+                     + (f"{r['payload_kg']:,.0f} | {r['apogee_margin_m'] / 1e3:.1f} | {r['node_error_deg']:+.3f} | "
+                        if fin(r.get("payload_kg")) else f"{r.get('note', '-')} | - | - | ")
+                     + (f"{r['screen_reached']}/{r['screen_draws']} | " if fin(r.get("screen_draws")) else "- | ")
+                     + f"{conf} | {'yes' if r.get('accepted') else 'no'} |")
     L += ["", "The nominal payload is the selection's, unperturbed, with the true insertion; a robust payload is that "
           "of the chosen point unperturbed (its Monte-Carlo median is in the table above).", ""]
     if ctx["errors"]:
@@ -636,8 +804,15 @@ def main(argv=None):
     parser.add_argument("--draws", type=int, default=200, help="Monte-Carlo draws per selection (200-20000, default 200)")
     parser.add_argument("--screen-draws", type=int, default=50,
                         help="draws of the robust search's screening (10 to --draws, default 50)")
-    parser.add_argument("--max-candidates", type=int, default=40,
-                        help="feasible points the robust search tries at most per launch time (1-1000, default 40)")
+    parser.add_argument("--max-candidates", type=int, default=80,
+                        help="feasible points the robust search tries at most per launch time, those no other "
+                             "point beats in payload, apogee margin and node room together, in decreasing payload "
+                             "(1-1000, default 80)")
+    parser.add_argument("--robust-rounds", type=int, default=4,
+                        help="rounds of the robust refinement (dispersion margins on the smooth problem, then a "
+                             "Monte Carlo) per launch time (0-10, default 4; 0: only the run's own points)")
+    parser.add_argument("--robust-budget", type=int, default=300,
+                        help="ascents of the local search per robust refinement round (20-5000, default 300)")
     parser.add_argument("--min-probability", type=float, default=0.99,
                         help="robust criterion: probability of reaching the target orbit (0.5-1, default 0.99)")
     parser.add_argument("--min-wilson-low", type=float, default=0.95,
@@ -673,6 +848,10 @@ def main(argv=None):
             raise ValueError(f"--screen-draws must lie in [10, --draws = {args.draws}], got {args.screen_draws}")
         if not 1 <= args.max_candidates <= 1000:
             raise ValueError(f"--max-candidates must lie in [1, 1000], got {args.max_candidates}")
+        if not 0 <= args.robust_rounds <= 10:
+            raise ValueError(f"--robust-rounds must lie in [0, 10], got {args.robust_rounds}")
+        if not 20 <= args.robust_budget <= 5000:
+            raise ValueError(f"--robust-budget must lie in [20, 5000] ascents, got {args.robust_budget}")
         if not 0.5 <= args.min_probability <= 1.0:
             raise ValueError(f"--min-probability must lie in [0.5, 1], got {args.min_probability:g}")
         if not 0.0 <= args.min_wilson_low <= 1.0:
@@ -710,7 +889,7 @@ def main(argv=None):
             law = sel.scenario.settings.control_law
             nominal = oat[(oat.launch_time_s == sel.launch_time_s) & (oat.control_law == law) & (oat.param == "none")]
             nominal_payload = float(nominal["payload_kg"].iloc[0]) if len(nominal) else float("nan")
-            d = mc_rows(study, sel, law, samples, args.draws, None, tol, "nominal")
+            d = d_nom = mc_rows(study, sel, law, samples, args.draws, None, tol, "nominal")
             draws.append(d)
             summaries.append({"launch_time_s": sel.launch_time_s, "selection": "nominal", "control_law": law,
                               **mc_summary(d, nominal_payload)})
@@ -739,20 +918,41 @@ def main(argv=None):
                 cand_log.append({"launch_time_s": sel.launch_time_s, **row, "payload_kg": float(c["payload_kg"]),
                                  "node_error_deg": float(c["node_error_deg"]), "apogee_margin_m": float(c["apogee_margin_m"]),
                                  "source": c["source"]})
-            info = {"nominal_payload_kg": nominal_payload, "chosen": chosen, "screened": len(log)}
+            accepted = []  # (decision, source) of every candidate that passed
             if chosen is not None:
-                dr = mc_rows(study, sel, law, samples, args.draws, decisions[chosen], tol, "robust")
+                accepted.append((decisions[chosen], cands.iloc[chosen]["source"]))
+            # the robust refinement from the selection: the smooth problem with margins for what the dispersions
+            # take (robust_refinement), the same draws as above
+            if args.robust_rounds > 0 and len(nominal):
+                k, decision, rlog, rtable = _refine_robust(study, sel, law, samples, tol, args, nominal.iloc[0], d_nom)
+                for row in rlog:
+                    cand_log.append({"launch_time_s": sel.launch_time_s, "source": "robust refinement", **row})
+                if len(rtable):
+                    rtable.to_csv(out / f"robust_refinement_{_t0_name(sel.launch_time_s)}.csv.gz", index=False)
+                if decision is not None:
+                    accepted.append((decision, f"robust refinement, round {k}"))
+            info = {"nominal_payload_kg": nominal_payload, "chosen": None, "screened": len(log),
+                    "refinement_rounds": sum(1 for r in cand_log if r["launch_time_s"] == sel.launch_time_s
+                                             and r["source"] == "robust refinement")}
+            # the accepted candidates flown again unperturbed with this code (the run's table may predate it);
+            # the robust selection is the one with the most payload
+            flown = [study.run([{**_base(sel, law, decision=dec), "levels": {}}])[0] for dec, _ in accepted]
+            if accepted:
+                best = int(np.argmax([float(f["payload_kg"]) for f in flown]))
+                decision, source = accepted[best]
+                dr = mc_rows(study, sel, law, samples, args.draws, decision, tol, "robust")
                 draws.append(dr)
-                # the chosen point flown again unperturbed with this code (the run's table may predate it)
-                flown = study.run([{**_base(sel, law, decision=decisions[chosen]), "levels": {}}])[0]
-                s = mc_summary(dr, float(flown["payload_kg"]))
+                s = mc_summary(dr, float(flown[best]["payload_kg"]))
                 summaries.append({"launch_time_s": sel.launch_time_s, "selection": "robust", "control_law": law, **s})
-                info.update(payload_kg=float(flown["payload_kg"]), unperturbed=_outcome(flown, tol),
-                            table_payload_kg=float(cands.iloc[chosen]["payload_kg"]), probability=s["probability"],
-                            wilson_low=s["wilson_low"], wilson_high=s["wilson_high"], source=cands.iloc[chosen]["source"],
-                            decision=dataclasses.asdict(decisions[chosen]))
+                info.update(chosen=best, payload_kg=float(flown[best]["payload_kg"]),
+                            unperturbed=_outcome(flown[best], tol), probability=s["probability"],
+                            wilson_low=s["wilson_low"], wilson_high=s["wilson_high"], source=source,
+                            decision=dataclasses.asdict(decision),
+                            alternatives={src: float(f["payload_kg"]) for (_, src), f in zip(accepted, flown)})
                 (out / f"robust_{_t0_name(sel.launch_time_s)}.json").write_text(
-                    json.dumps(dataclasses.asdict(decisions[chosen]), indent=1) + "\n")
+                    json.dumps(dataclasses.asdict(decision), indent=1) + "\n")
+            else:  # no robust ascent here: an earlier study's file would say otherwise
+                (out / f"robust_{_t0_name(sel.launch_time_s)}.json").unlink(missing_ok=True)
             robust[sel.launch_time_s] = info
     except KeyboardInterrupt:
         print(f"interrupted: the finished runs are kept in {out / 'runs' / 'results.jsonl'}; the same command flies "
@@ -776,6 +976,7 @@ def main(argv=None):
            "command": command.strip(), "commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
            "wall_s": wall, "draws": args.draws, "seed": args.seed, "screen_draws": args.screen_draws,
            "max_candidates": args.max_candidates, "batch": 4, "min_probability": args.min_probability,
+           "robust_rounds": args.robust_rounds, "robust_budget": args.robust_budget,
            "min_wilson_low": args.min_wilson_low, "robust": robust, "errors": study.errors}
     write_report(out, ctx)
     from nasp_drake.runtime.records import fingerprints, versions

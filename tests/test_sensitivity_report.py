@@ -166,6 +166,14 @@ def test_feasible_candidates_filter_deduplicate_and_sort_by_payload(tmp_path):
     table = R.feasible_candidates(sel, 0.25, 0.1, limit=10)
     assert list(table["payload_kg"]) == [5500.0, 5000.0] and list(table["source"]) == ["front.csv", "front.csv"]
     assert len(R.feasible_candidates(sel, 0.25, 0.1, limit=1)) == 1
+    # with the apogee margins: 5000 kg has less payload and apogee margin than 5500 kg but more node room: both stay;
+    # with the same node room it is beaten
+    front.assign(apogee_margin_m=[3e3, 9e3, 5e3, 9e3]).to_csv(tmp_path / "front.csv", index=False)
+    assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=10)["payload_kg"]) == [5500.0, 5000.0]
+    front.assign(apogee_margin_m=[3e3, 9e3, 5e3, 9e3]).iloc[:3].assign(node_error_deg=[-0.2, 0.3, -0.2]).to_csv(
+        tmp_path / "front.csv", index=False)
+    assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=10)["payload_kg"]) == [5500.0]
+    assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=10, front_only=False)["payload_kg"]) == [5500.0, 5000.0]
 
 
 def _refused(capsys, argv, *needles):
@@ -212,3 +220,71 @@ def test_central_differences_are_defined_only_where_both_sides_reach_120_km():
     assert all(math.isnan(v) for v in R.central_difference(side, missed, 0.5).values())
     assert all(math.isnan(v) for v in R.central_difference(side, {**hi, "failed": True}, 0.5).values())
     assert all(math.isnan(v) for v in R.central_difference(None, hi, 0.5).values())
+
+
+def _draw_table(margins_km, node=None, reached=None):
+    n = len(margins_km)
+    return pd.DataFrame({"apogee_margin_m": np.asarray(margins_km, dtype=float) * 1e3,
+                         "node_error_deg": np.zeros(n) if node is None else np.asarray(node, dtype=float),
+                         "inclination_error_deg": np.zeros(n),
+                         "reached_target_altitude": np.ones(n, bool) if reached is None else np.asarray(reached),
+                         "failed": np.zeros(n, bool)})
+
+
+def test_dispersion_losses_are_the_quantile_of_what_the_draws_lose():
+    nominal = {"apogee_margin_m": 10e3, "node_error_deg": 0.1, "inclination_error_deg": 0.0}
+    draws = _draw_table(np.linspace(10.0, -90.0, 201), node=np.linspace(0.1, 0.3, 201),
+                        reached=np.r_[np.ones(101, bool), np.zeros(100, bool)])
+    losses = R.dispersion_losses(nominal, draws)
+    # apogee: losses 0..100 km over every draw, their 0.995 quantile; node: only the 101 draws that reached 120 km
+    assert losses.apogee_km == pytest.approx(99.5)
+    assert losses.node_deg == pytest.approx(0.0995 * 1.0, abs=1e-12)
+    assert losses.inclination_deg == 0.0
+    assert R.dispersion_losses({**nominal, "apogee_margin_m": -200e3}, draws).apogee_km == 0.0  # never negative
+
+
+def test_refined_target_leaves_room_for_the_losses_and_keeps_a_floor():
+    t = R.refined_target(R.Losses(20.0, 0.1, 0.02), (0.25, 0.1), True)
+    assert t.apogee_guard_km == pytest.approx(1.0 + R.MARGIN_FACTOR * 20.0)
+    assert t.node_tolerance_deg == pytest.approx(0.25 - R.MARGIN_FACTOR * 0.1)
+    assert t.inclination_tolerance_deg == pytest.approx(0.1 - R.MARGIN_FACTOR * 0.02)
+    big = R.refined_target(R.Losses(500.0, 1.0, 1.0), (0.25, 0.1), True)
+    assert big.apogee_guard_km == 100.0 and big.node_tolerance_deg == 0.05 and big.inclination_tolerance_deg == pytest.approx(0.02)
+
+
+def test_robust_refinement_enlarges_the_margins_until_a_point_is_confirmed():
+    # a toy ascent: the point is its apogee margin g [km]; draw j loses base_j * (1 + g / 20) km of it (a point
+    # higher up loses more, so the first round's margin, learnt at g = 2, is too small)
+    base = np.linspace(0.0, 10.0, 200)
+
+    def outcome(g, n):
+        m = g - base[:n] * (1.0 + g / 20.0)
+        t = _draw_table(m)
+        t["reached_orbit"] = m >= 0.0
+        return t
+
+    searched = []
+
+    def search(target, k):
+        g = target.apogee_guard_km
+        searched.append(g)
+        return g, {"apogee_margin_m": g * 1e3, "node_error_deg": 0.0, "inclination_error_deg": 0.0}, {"local_flown": 10}
+
+    start = R.dispersion_losses({"apogee_margin_m": 2e3, "node_error_deg": 0.0, "inclination_error_deg": 0.0},
+                                outcome(2.0, 200))
+    k, point, log = R.robust_refinement(start, (0.25, 0.1), True, search, outcome, 6, 50, 200)
+    assert k is not None and k >= 1 and point == searched[-1]
+    assert all(b > a for a, b in zip(searched, searched[1:]))  # each failed round enlarged the guard
+    assert log[-1]["accepted"] and log[-1]["probability"] >= 0.99
+    assert not any(r.get("accepted") for r in log[:-1])
+    # a search that finds nothing ends the refinement
+    k, point, log = R.robust_refinement(start, (0.25, 0.1), True, lambda t, k: (None, None, {}), outcome, 3, 50, 200)
+    assert k is None and point is None and len(log) == 1
+
+
+def test_nondominated_keeps_one_point_per_trade_of_payload_against_margin():
+    payload = [7500, 7499, 7000, 6000, 6500, 7500]
+    apogee = [0.5, 0.4, 20.0, 30.0, 10.0, 0.5]
+    room = [0.01, 0.01, 0.2, 0.1, 0.1, 0.02]
+    # 1 is beaten by 0 in all three; 4 by 2; 0 by 5 (same payload and apogee, more node room)
+    assert R.nondominated(payload, apogee, room).tolist() == [False, False, True, True, False, True]
