@@ -19,15 +19,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nasp_drake.campaign.problem import resolve_bounds
 from nasp_drake.gnc.decision import Decision
-from nasp_drake.simulation.evaluate import evaluate_batch
 from nasp_drake.simulation.scenario import AscentScenario
 
 #: the launch-window selections of commit 2e152c0 (robust laws 1-16), kept as fixed test cases: the committed
 #: campaign in results/launch_window moves on, these ascents do not
 ROOT = Path(__file__).resolve().parent / "data" / "launch_window_2e152c0"
-STEPS = 7  # decisions per line
 
 
 def _selection(t0):
@@ -56,28 +53,13 @@ def vehicle():
     "pull-up flies at alpha 2.472 / 2.449 deg, payload steps by 2.5 kg; a hold engaged over a band removes the "
     "step but changes which ascents reach orbit (docs/control_robustness.md, law 16)")))])
 def test_payload_node_error_and_apogee_margin_have_no_jumps_along_any_coordinate_line(vehicle, t0):
+    from nasp_drake.measure.continuity import LIMITS, check
+
     x0, names, scenario, lateral = _selection(t0)
-    _, lo, hi = resolve_bounds("table-8.9", lateral)
-    span = hi - lo
-    points, lines = [], []
-    for j, name in enumerate(names):
-        for k in range(STEPS):
-            x = x0.copy()
-            x[j] += (k - STEPS // 2) * 1e-4 * span[j]
-            points.append(Decision.from_vector(x, lateral=lateral))
-        lines.append(name)
-    results = evaluate_batch(points, scenario, vehicle, lateral=lateral)
-    report = []
-    for j, name in enumerate(lines):
-        rs = results[j * STEPS:(j + 1) * STEPS]
-        assert all(r.termination_reason == "target_altitude_reached" and not r.failed for r in rs), name
-        for what, values, limit in (("payload_kg", [r.payload_kg for r in rs], 1.0),
-                                    ("node_error_deg", [r.node_error_deg for r in rs], 1e-3),
-                                    ("apogee_margin_m", [r.apogee_margin_m for r in rs], 100.0)):
-            d1 = np.diff(values)
-            jump = float(np.abs(d1 - np.median(d1)).max())
-            report.append((name, what, jump, float(np.abs(d1).max())))
-            assert jump <= limit, (name, what, jump, np.round(values, 4))
+    r = check(Decision.from_vector(x0, lateral=lateral), names, scenario, lateral, vehicle)
+    assert not r["off_orbit_lines"], r["off_orbit_lines"]  # every point reaches 120 km unfailed
+    for what, limit in LIMITS.items():
+        assert r["jumps"][what][0] <= limit, (what, r["jumps"][what])
+    assert r["continuous"]
     # first differences within the same limits wherever the line's own slope allows it
-    steep = {name for name, what, jump, d1max in report if what == "payload_kg" and d1max > 1.0}
-    assert len(steep) <= 2, steep
+    assert len(r["steep_lines"]) <= 2, r["steep_lines"]

@@ -34,6 +34,7 @@ SWEEP = ("python -m sensitivity.sweep --param elevon_bias --decision-vector exam
          "--out runs/elevon")
 DIGITIZE = "python tables/digitize/build.py && python tables/digitize/report.py"
 CACHE = "python -m nasp_drake.cache"
+CONTINUITY = "python -m nasp_drake.measure.continuity --launch-time 0 3600"
 QUICK = "python -m nasp_drake.optimize --out runs/quick --population 16 --generations 3 --algorithm moead_gen --overwrite"
 THESIS = "python -m nasp_drake.optimize --out runs/thesis --population 300 --generations 500 --seeds 100 200 300"
 WINDOW = ("python -m nasp_drake.optimize --out runs/window --lateral --population 300 --generations 500 "
@@ -48,7 +49,7 @@ THESIS_SMALL = ["--population", "16", "--generations", "1", "--seeds", "100"]
 WINDOW_SMALL = ["--launch-time", "600", "--population", "16", "--generations", "1"]
 
 COMMANDS = {ORBIT, NOMINAL, LATERAL, COAST, DIAGRAM, BENCHMARKS, SWEEP, DIGITIZE, CACHE, QUICK, THESIS, WINDOW,
-            RESUME, REFINE, REPORT}
+            RESUME, REFINE, REPORT, CONTINUITY}
 
 
 def readme_command_lines() -> list[str]:
@@ -258,3 +259,18 @@ def test_window_optimisation_smaller_refined_and_reported(tmp_path):
     assert "| 600 | 100 | finished | 1 |" in report
     for name in ("payload.csv", "budget.csv", "raan_comparison.csv", "fronts.png", "budget.png"):
         assert (campaign / "report" / name).is_file(), name
+
+
+@pytest.mark.slow
+def test_continuity_command_measures_every_seed_of_the_committed_campaign(tmp_path):
+    """On +3600 s only (the README's line flies t0 = 0 too): one row per seed, and its verdict follows the limits."""
+    from nasp_drake.measure.continuity import LIMITS
+
+    out = tmp_path / "continuity.json"
+    proc = _run(CONTINUITY, tmp_path, ["--launch-time", "3600", "--out", str(out)])
+    rows = json.loads(out.read_text())
+    assert [r["seed"] for r in rows] == [100, 200, 300] and proc.stdout.count("t0 = 3600 s, seed") == 3
+    for r in rows:
+        within = all(r["jumps"][w][0] <= limit for w, limit in LIMITS.items())
+        assert r["continuous"] == (within and not r["off_orbit_lines"])
+        assert all(v >= 0.0 for v, _ in r["jumps"].values())
