@@ -368,7 +368,8 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
     # refine_*.csv.gz: the committed copies of a launch-window campaign's local searches (results/launch_window)
     files = [sel.run_dir / n for n in ("front.csv", "front_global.csv", "refine_local.csv", "refine_sobol.csv",
-                                       "refine_inward.csv", "refine_local.csv.gz", "refine_inward.csv.gz")]
+                                       "refine_inward.csv", "refine_outward.csv", "refine_local.csv.gz",
+                                       "refine_inward.csv.gz", "refine_outward.csv.gz")]
     files += sorted((sel.run_dir / "generations").glob("*.csv"))
     frames = []
     for f in files:

@@ -171,3 +171,35 @@ def test_the_continuation_predictor_moves_the_lateral_parameters_onto_the_node()
     assert abs(row["node_error_deg"]) <= 0.125
     assert u[0] == 0.5  # gamma_1 is not a lateral parameter: untouched
     assert flyer.flown <= 1 + 4 * (3 + 2 * 3)
+
+
+def test_select_with_guard_counts_only_ascents_off_the_apogee_cliff():
+    table = pd.DataFrame([_row(exact_orbit_payload_kg=7000.0, apogee_margin_m=400.0),
+                          _row(exact_orbit_payload_kg=6990.0, apogee_margin_m=1500.0),
+                          _row(exact_orbit_payload_kg=8000.0, node_error_deg=0.3, apogee_margin_m=5000.0)])
+    plain = window.WindowSettings()
+    guarded = window.WindowSettings(select_with_guard=True, apogee_guard_km=1.0)
+    assert window.within_tolerances(table, plain).tolist() == [True, True, False]
+    assert window.within_tolerances(table, guarded).tolist() == [False, True, False]
+    no_margin = table.drop(columns="apogee_margin_m")
+    assert not window.within_tolerances(no_margin, guarded).any()  # unknown margin: not counted
+
+
+def test_later_settings_at_their_defaults_keep_a_campaign_the_same():
+    import dataclasses as dc
+
+    @dc.dataclass
+    class Cfg:
+        population: int = 8
+        out: str = "x"
+        quiet: bool = False
+
+    before = window._identity(Cfg(), window.WindowSettings())
+    assert "outward_budget" not in before["window"] and "select_with_guard" not in before["window"]
+    after = window._identity(Cfg(), window.WindowSettings(outward_budget=100, select_with_guard=True))
+    assert after["window"]["outward_budget"] == 100 and after["window"]["select_with_guard"] is True
+    assert "out" not in before["config"]
+    for bad, message in (({"outward_budget": -1}, r"outward_budget = -1 must be a whole number"),
+                         ({"select_with_guard": 1}, "select_with_guard = 1 must be true or false")):
+        with pytest.raises(window.WindowError, match=message):
+            window.WindowSettings(**bad).check()

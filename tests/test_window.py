@@ -58,3 +58,25 @@ def test_a_tiny_window_campaign_runs_continues_without_flying_again_and_refuses_
     config.write_text(TINY.replace("sobol = 4", "sobol = 6"))
     assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 2
     assert "window.sobol" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_second_outward_pass_and_the_guarded_selection(tmp_path):
+    from nasp_drake.campaign.window import WindowSettings, flown_points, within_tolerances
+    from nasp_drake.window import main
+
+    config = tmp_path / "w.toml"
+    config.write_text(TINY.replace("seeds = [100, 200]", "seeds = [100]") + "outward_budget = 5\nselect_with_guard = true\n")
+    out = tmp_path / "run"
+    assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 0
+    # the second outward pass searched +600 s again (t0 = 0 has no inner neighbour)
+    assert (out / "t0_600s" / "seed_100" / "refine_outward.csv").exists()
+    assert not (out / "t0_0s" / "seed_100" / "refine_outward.csv").exists()
+    seeds = pd.read_csv(out / "report" / "seeds.csv")
+    ok = seeds.dropna(subset=["exact_orbit_payload_kg"])
+    assert (ok["apogee_margin_km"] >= 1.0).all()  # every selection off the cliff
+    guarded = WindowSettings(select_with_guard=True)
+    for _, r in ok.iterrows():  # and it is the best guarded ascent its run flew
+        table = flown_points(out / f"t0_{r['launch_time_s']:g}s" / "seed_100")
+        best = table[within_tolerances(table, guarded)]["exact_orbit_payload_kg"].max()
+        assert r["exact_orbit_payload_kg"] == best

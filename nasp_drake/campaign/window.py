@@ -19,11 +19,19 @@ At each launch time of a chain:
    predictor moves its lateral parameters onto the node first (local.correct_node), then the search goes on;
 4. after the outward pass, an **inward pass** from the ends toward 0: each launch time that has an outer neighbour
    is searched again from that neighbour's selection (t0 = 0 from both of its neighbours' selections, last), so
-   each launch time is reached from both sides where both exist.
+   each launch time is reached from both sides where both exist;
+5. with ``outward_budget`` > 0, a **second outward pass**: each launch time but 0, outward from 0, is searched again
+   from its inner neighbour's selection as the inward pass left it, so that a better family found farther in
+   travels back out.
+
+With ``select_with_guard`` an ascent counts as accurate only with the apogee guard met as well (its apogee at
+least ``apogee_guard_km`` above 120 km at the crossing), for the selection, the continuation starts and the seeded
+population alike: the local search keeps that guard, and a selection without it sits on the edge where the
+ascent stops reaching 120 km.
 
 The selection of a launch time and seed is its feasible ascent (strict rule) with the most exact-orbit payload
 within the tolerances. Every stage writes its result as it finishes (generation files and checkpoint, then
-``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``; a local search in flight keeps its flown points
+``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``, ``refine_outward.csv``; a local search in flight keeps its flown points
 in ``*.partial.csv``), so the same command continues an interrupted campaign where it stopped.
 """
 
@@ -68,18 +76,26 @@ class WindowSettings:
     inclination_tolerance_deg: float = 0.1
     apogee_guard_km: float = 1.0
     refine_seed: int = 2022
+    #: ascents of the second outward pass's local search (0: none): after the inward pass, each launch time but 0 is
+    #: searched again, outward from 0, from its inner neighbour's selection as the inward pass left it
+    outward_budget: int = 0
+    #: whether an ascent counts as accurate (selection, continuation starts, seeded population) only with its apogee
+    #: at least apogee_guard_km above 120 km at the crossing, the guard the local search keeps (off the cliff)
+    select_with_guard: bool = False
 
     def check(self):
         ints = {"sobol": (0, 100_000), "local_budget": (1, 1_000_000), "local_starts": (0, 100), "root_starts": (1, 100),
-                "inward_budget": (0, 1_000_000), "seed_population": (0, 100_000), "refine_seed": (0, 2**32 - 1)}
+                "inward_budget": (0, 1_000_000), "seed_population": (0, 100_000), "refine_seed": (0, 2**32 - 1),
+                "outward_budget": (0, 1_000_000)}
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
             if not (isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi):
                 raise WindowError(f"[window] {name} = {v!r} must be a whole number in [{lo}, {hi}]")
         if self.local_method not in METHODS:
             raise WindowError(f"[window] local_method = {self.local_method!r}; accepted: {', '.join(METHODS)}")
-        if not isinstance(self.continuation, bool):
-            raise WindowError(f"[window] continuation = {self.continuation!r} must be true or false")
+        for name in ("continuation", "select_with_guard"):
+            if not isinstance(getattr(self, name), bool):
+                raise WindowError(f"[window] {name} = {getattr(self, name)!r} must be true or false")
         for name, (lo, hi) in {"node_tolerance_deg": (0.0, 180.0), "inclination_tolerance_deg": (0.0, 180.0),
                                "apogee_guard_km": (0.0, 100.0)}.items():
             v = getattr(self, name)
@@ -183,11 +199,15 @@ def within_tolerances(table: pd.DataFrame, settings: WindowSettings, lateral=Tru
     ok = feasible_mask(table) & (table["inclination_error_deg"].abs() <= settings.inclination_tolerance_deg).to_numpy()
     if lateral:
         ok &= (table["node_error_deg"].abs() <= settings.node_tolerance_deg).to_numpy()
+    if settings.select_with_guard:
+        margin = table["apogee_margin_m"].to_numpy(dtype=float) if "apogee_margin_m" in table else np.full(len(table), np.nan)
+        ok &= np.nan_to_num(margin, nan=-np.inf) >= settings.apogee_guard_km * 1e3
     return ok
 
 
 def selection(directory: Path, names, settings: WindowSettings):
-    """The run's selection: its feasible ascent with the most exact-orbit payload within the tolerances (None)."""
+    """The run's selection: its feasible ascent with the most exact-orbit payload within the tolerances (and the
+    apogee guard with ``select_with_guard``); None if there is none."""
     table = flown_points(directory)
     if table.empty:
         return None
@@ -268,7 +288,8 @@ def planned_ascents(config, settings: WindowSettings) -> int:
                + settings.seed_population)
     root = config.population * (config.generations + 1) + settings.sobol + settings.root_starts * settings.local_budget
     inward = sum(len(outer_neighbours(t, times)) for t in times) * settings.inward_budget
-    return len(config.seeds) * ((len(times) - 1) * per_run + root + (inward if settings.continuation else 0))
+    outward = (len(times) - 1) * settings.outward_budget
+    return len(config.seeds) * ((len(times) - 1) * per_run + root + (inward + outward if settings.continuation else 0))
 
 
 def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=print) -> list[dict]:
@@ -345,6 +366,25 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
             if not table.empty:
                 _finish(config, directory, problem)
             tick(len(table), f"t0={t0:g}s seed={seed} inward")
+    if settings.continuation and settings.outward_budget > 0:
+        for t0 in times[1:]:  # outward again from 0: what the inward pass found travels back out
+            directory = run_dir(root, t0, seed)
+            if _done(directory, "outward"):
+                continue
+            problem = load_problem(directory)
+            starts, inner_t = [], inner_neighbour(t0, times)
+            while inner_t is not None:  # the nearest launch time toward 0 that has a selection
+                chosen = selection(run_dir(root, inner_t, seed), problem.names, settings)
+                if chosen is not None:
+                    starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
+                    break
+                inner_t = inner_neighbour(inner_t, times)
+            key = json.loads((directory / "run.json").read_text())["run_key"]
+            table = _search(problem, directory, "outward", starts, settings.outward_budget, settings, key + ":outward",
+                            seed=int(seed) + 2000, predict=[True] * len(starts))
+            if not table.empty:
+                _finish(config, directory, problem)
+            tick(len(table), f"t0={t0:g}s seed={seed} outward")
     return [summary_row(run_dir(root, t0, seed), t0, seed, settings) for t0 in times]
 
 
@@ -383,7 +423,14 @@ def summary_row(directory: Path, t0: float, seed: int, settings: WindowSettings)
 def _identity(config, settings: WindowSettings) -> dict:
     """What a campaign directory's results depend on (not how it is run: out, quiet)."""
     c = {k: v for k, v in dataclasses.asdict(config).items() if k not in ("out", "quiet")}
-    return json.loads(json.dumps({"config": c, "window": dataclasses.asdict(settings)}, default=str))
+    # settings added later count only where they are not at their default (what they do was not done before them),
+    # so a campaign made before them is still the same campaign
+    w = {k: v for k, v in dataclasses.asdict(settings).items() if not (k in _LATER and v == _LATER[k])}
+    return json.loads(json.dumps({"config": c, "window": w}, default=str))
+
+
+#: [window] settings added after campaigns were made, with the default that does what was done before them
+_LATER = {"outward_budget": 0, "select_with_guard": False}
 
 
 def check_same_campaign(root: Path, config, settings: WindowSettings):
