@@ -203,3 +203,15 @@ def test_later_settings_at_their_defaults_keep_a_campaign_the_same():
                          ({"select_with_guard": 1}, "select_with_guard = 1 must be true or false")):
         with pytest.raises(window.WindowError, match=message):
             window.WindowSettings(**bad).check()
+
+
+def test_the_window_report_gives_the_thesis_knee_of_the_accurate_moead_front(tmp_path):
+    # f1 falls as f2 rises; the interior member farthest below the chord is the knee (thesis 8.3.3); the member
+    # with f2 > 0.02 and the failed one are not among the accurate front
+    rows = [_row(f1=0.90, f2=0.019, payload_kg=7000.0), _row(f1=0.91, f2=0.005, payload_kg=6000.0),
+            _row(f1=0.95, f2=0.004, payload_kg=5000.0), _row(f1=0.99, f2=0.0, payload_kg=4000.0),
+            _row(f1=0.80, f2=0.5, payload_kg=9000.0), _row(f1=0.85, f2=0.001, payload_kg=8000.0, failed=True)]
+    pd.DataFrame(rows).assign(perigee_altitude_m=120e3).to_csv(tmp_path / "front_global.csv", index=False)
+    k = window_report.thesis_knee(tmp_path)
+    assert k["thesis_knee_payload_kg"] == 6000.0 and k["thesis_knee_f2"] == 0.005 and k["thesis_knee_perigee_km"] == 120.0
+    assert window_report.thesis_knee(tmp_path / "nothing") == {}

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .report import THESIS_BUDGET_COLUMNS, THESIS_BUDGET_MS, THESIS_PAYLOAD_KG
+from .pareto import feasible_mask, knee
+from .report import ACCURATE_F2, THESIS_BUDGET_COLUMNS, THESIS_BUDGET_MS, THESIS_PAYLOAD_KG
 from .window import WindowSettings, flown_points, run_dir, within_tolerances
 
 
@@ -98,6 +99,25 @@ def convergence_curves(root: Path, seeds: pd.DataFrame, settings: WindowSettings
     return out
 
 
+def thesis_knee(directory: Path) -> dict:
+    """The thesis's own selection (8.3.3), for the like-for-like comparison: the knee of the run's MOEA/D front
+    (``front_global.csv``) among its feasible members with f2 <= 0.02; {} where there is none."""
+    path = Path(directory) / "front_global.csv"
+    if not path.is_file():
+        return {}
+    front = pd.read_csv(path)
+    if front.empty or "f2" not in front:
+        return {}
+    front = front[feasible_mask(front) & (front["f2"].to_numpy(dtype=float) <= ACCURATE_F2)]
+    if front.empty:
+        return {}
+    k = knee(front)
+    return {"thesis_knee_payload_kg": float(k["payload_kg"]), "thesis_knee_exact_orbit_payload_kg":
+            float(k.get("exact_orbit_payload_kg", math.nan)), "thesis_knee_f2": float(k["f2"]),
+            "thesis_knee_node_error_deg": float(k.get("node_error_deg", math.nan)),
+            "thesis_knee_perigee_km": float(k.get("perigee_altitude_m", math.nan)) / 1e3}
+
+
 def _fmt(v, digits=0):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
@@ -127,6 +147,10 @@ def build(root: Path, out: Path, settings: WindowSettings, seeds: pd.DataFrame, 
         write_decision(path, decision_of(record, r))
         commands.append(simulate_command(record.run_dir, path, out=f"runs/reflown_t0_{r['launch_time_s']:g}s_seed_{int(r['seed'])}"))
     seeds["simulate_command"] = commands
+    knees = [thesis_knee(run_dir(root, r["launch_time_s"], r["seed"])) for _, r in seeds.iterrows()]
+    for key in ("thesis_knee_payload_kg", "thesis_knee_exact_orbit_payload_kg", "thesis_knee_f2",
+                "thesis_knee_node_error_deg", "thesis_knee_perigee_km"):
+        seeds[key] = [k.get(key, math.nan) for k in knees]
     seeds.to_csv(out / "seeds.csv", index=False)
     # one selection per launch time for what reads one (sensitivity.report, simulate examples): the seed with the
     # median exact-orbit payload, as selected_t0_<t>s.json and a row of selected.csv
@@ -235,7 +259,9 @@ def _markdown(root, seeds, table, budget, sat, settings, wall_s) -> str:
              "what a 450 s burn spends to turn the plane onto the target plane (eqs 8.9-8.10 for node and inclination "
              f"together). A selection is the feasible ascent (strict rule) with the most of it within "
              f"{settings.node_tolerance_deg:g} deg of the target node and {settings.inclination_tolerance_deg:g} deg of "
-             "the target inclination. Thesis values: de Vries (2022) Table 8.15 (its own payload measure, with its "
+             "the target inclination"
+             + (f", with its apogee at least {settings.apogee_guard_km:g} km above 120 km at the crossing"
+                if settings.select_with_guard else "") + ". Thesis values: de Vries (2022) Table 8.15 (its own payload measure, with its "
              "along-velocity insertion and node errors of several degrees).", ""]
     if wall_s is not None:
         lines += [f"Wall time of the campaign: {wall_s / 60:.1f} min.", ""]
@@ -254,14 +280,19 @@ def _markdown(root, seeds, table, budget, sat, settings, wall_s) -> str:
     lines += ["", "Median payload against |t0|: " + ("it does not increase by more than the seeds' spread on either side."
                                                      if not bad else "it increases on " + "; ".join(bad) + "."), ""]
     lines += ["## The selections", "",
+              "The last column is the thesis's own selection (8.3.3) for the like-for-like comparison: the knee of the "
+              "run's MOEA/D front among its members with f2 <= 0.02, its payload and node error.", "",
               "| launch time [s] | seed | payload [kg] | exact orbit [kg] | thesis insertion [kg] | node error [deg] | "
-              "inclination error [deg] | perigee [km] | apogee margin [km] | found in | ascents flown |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "inclination error [deg] | perigee [km] | apogee margin [km] | found in | ascents flown | "
+              "thesis knee, f2 <= 0.02 [kg] (node [deg]) |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in seeds.iterrows():
         lines.append(f"| {r['launch_time_s']:+g} | {int(r['seed'])} | {_fmt(r['payload_kg'])} | {_fmt(r['exact_orbit_payload_kg'])} | "
                      f"{_fmt(r['payload_thesis_insertion_kg'])} | {_fmt(r['node_error_deg'], 3)} | "
                      f"{_fmt(r['inclination_error_deg'], 3)} | {_fmt(r['perigee_km'], 1)} | {_fmt(r['apogee_margin_km'], 1)} | "
-                     f"{r['found_in'] or '-'} | {int(r['ascents_flown'])} |")
+                     f"{r['found_in'] or '-'} | {int(r['ascents_flown'])} | "
+                     + (f"{_fmt(r['thesis_knee_payload_kg'])} ({_fmt(r['thesis_knee_node_error_deg'], 2)}) |"
+                        if math.isfinite(r.get("thesis_knee_payload_kg", math.nan)) else "none |"))
     lines += ["", "Each selection flies again with the command in `seeds.csv` (column `simulate_command`).", ""]
     if not budget.empty:
         cols = [("ideal", "ideal"), ("circularisation", "circ."), ("drag", "drag"), ("gravity", "gravity"),
