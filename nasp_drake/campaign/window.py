@@ -280,6 +280,29 @@ def _finish(config, directory: Path, problem):
     finish_run(dataclasses.replace(config_of(meta), quiet=True), directory, pd.read_csv(last), problem)
 
 
+def _inner_selection(root: Path, t0: float, times, seed: int, problem, settings: WindowSettings) -> list:
+    """[the selection of the nearest launch time toward 0 that has one] (the inner neighbour, or the next one in
+    where the neighbour found none), in the problem's layout; [] if none has."""
+    inner_t = inner_neighbour(t0, times)
+    while inner_t is not None:
+        chosen = selection(run_dir(root, inner_t, seed), problem.names, settings)
+        if chosen is not None:
+            return [chosen[list(problem.names)].to_numpy(dtype=float)]
+        inner_t = inner_neighbour(inner_t, times)
+    return []
+
+
+def _search_again(config, problem, directory: Path, name: str, starts, budget: int, settings: WindowSettings,
+                  seed: int, tick, what: str):
+    """A later pass's local searches from other launch times' selections (their nodes predicted first)."""
+    key = json.loads((directory / "run.json").read_text())["run_key"]
+    table = _search(problem, directory, name, starts, budget, settings, f"{key}:{name}", seed=seed,
+                    predict=[True] * len(starts))
+    if not table.empty:
+        _finish(config, directory, problem)
+    tick(len(table), what)
+
+
 def planned_ascents(config, settings: WindowSettings) -> int:
     """Upper bound on the ascents of the whole campaign (the local searches may stop before their budget)."""
     times = outward_order(config.launch_times)
@@ -327,16 +350,9 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
             refine_run(directory, sobol=settings.sobol, local=0, box="thesis", seed=settings.refine_seed, quiet=True)
             tick(settings.sobol, f"t0={t0:g}s seed={seed} Sobol")
         if not _done(directory, "local"):
-            starts = []
             # the continuation start: the selection of the nearest launch time toward 0 that has one (the inner
             # neighbour, or the next one in where the neighbour found none)
-            inner_t = inner
-            while settings.continuation and inner_t is not None:
-                chosen = selection(run_dir(root, inner_t, seed), problem.names, settings)
-                if chosen is not None:
-                    starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
-                    break
-                inner_t = inner_neighbour(inner_t, times)
+            starts = _inner_selection(root, t0, times, seed, problem, settings) if settings.continuation else []
             n_continuation = len(starts)
             # t0 = 0 (the root of the chain) has root_starts of its own; elsewhere, without a continuation start,
             # the run's own best point next in line takes its place
@@ -360,31 +376,16 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
                 chosen = selection(run_dir(root, o, seed), problem.names, settings)
                 if chosen is not None:
                     starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
-            key = json.loads((directory / "run.json").read_text())["run_key"]
-            table = _search(problem, directory, "inward", starts, settings.inward_budget, settings, key + ":inward",
-                            seed=int(seed) + 1000, predict=[True] * len(starts))
-            if not table.empty:
-                _finish(config, directory, problem)
-            tick(len(table), f"t0={t0:g}s seed={seed} inward")
+            _search_again(config, problem, directory, "inward", starts, settings.inward_budget, settings,
+                          int(seed) + 1000, tick, f"t0={t0:g}s seed={seed} inward")
     if settings.continuation and settings.outward_budget > 0:
         for t0 in times[1:]:  # outward again from 0: what the inward pass found travels back out
             directory = run_dir(root, t0, seed)
             if _done(directory, "outward"):
                 continue
             problem = load_problem(directory)
-            starts, inner_t = [], inner_neighbour(t0, times)
-            while inner_t is not None:  # the nearest launch time toward 0 that has a selection
-                chosen = selection(run_dir(root, inner_t, seed), problem.names, settings)
-                if chosen is not None:
-                    starts.append(chosen[list(problem.names)].to_numpy(dtype=float))
-                    break
-                inner_t = inner_neighbour(inner_t, times)
-            key = json.loads((directory / "run.json").read_text())["run_key"]
-            table = _search(problem, directory, "outward", starts, settings.outward_budget, settings, key + ":outward",
-                            seed=int(seed) + 2000, predict=[True] * len(starts))
-            if not table.empty:
-                _finish(config, directory, problem)
-            tick(len(table), f"t0={t0:g}s seed={seed} outward")
+            _search_again(config, problem, directory, "outward", _inner_selection(root, t0, times, seed, problem, settings),
+                          settings.outward_budget, settings, int(seed) + 2000, tick, f"t0={t0:g}s seed={seed} outward")
     return [summary_row(run_dir(root, t0, seed), t0, seed, settings) for t0 in times]
 
 
