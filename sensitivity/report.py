@@ -538,12 +538,11 @@ def _refine_robust(study: Study, sel: Selection, law: str, samples: pd.DataFrame
     (SLSQP then compass) in the run's box joined with thesis Tables 8.13-8.14, each round started from the last
     round's point, ``args.robust_budget`` ascents per round. Returns (round, decision, log rows, flown table)."""
     from nasp_drake.campaign.local import local_search
-    from nasp_drake.campaign.refine import problem_from_record, thesis_box
+    from nasp_drake.campaign.refine import local_box, problem_from_record
     from nasp_drake.gnc.decision import Decision
 
     problem = problem_from_record(sel.run_dir / "run.json")
-    tl, tu = thesis_box(problem)
-    lower, upper = np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
+    lower, upper = local_box(problem)
     names = list(problem.names)
     state = {"x": np.array([getattr(sel.decision, n) for n in names], dtype=float)}
     tables = []

@@ -87,6 +87,12 @@ def thesis_box(problem) -> tuple[np.ndarray, np.ndarray]:
     return lower, upper
 
 
+def local_box(problem) -> tuple[np.ndarray, np.ndarray]:
+    """The local search's box: the run's bounds joined with thesis Tables 8.13-8.14 (the refinement's box)."""
+    tl, tu = thesis_box(problem)
+    return np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
+
+
 def derived_box(problem, individuals: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
     """The thesis's rule (8.3.4): orbit-reaching individuals' range +- 10 %, alpha nodes down to -1 deg."""
     reached = individuals[individuals["termination_reason"] == TARGET_ALTITUDE_REASON]

@@ -31,8 +31,8 @@ ascent stops reaching 120 km.
 
 The selection of a launch time and seed is its feasible ascent (strict rule) with the most exact-orbit payload
 within the tolerances. Every stage writes its result as it finishes (generation files and checkpoint, then
-``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``, ``refine_outward.csv``; a local search in flight keeps its flown points
-in ``*.partial.csv``), so the same command continues an interrupted campaign where it stopped.
+``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``, ``refine_outward.csv``; a local search in flight
+keeps its flown points in ``*.partial.csv``), so the same command continues an interrupted campaign where it stopped.
 """
 
 from __future__ import annotations
@@ -226,13 +226,6 @@ def accurate_points(directory: Path, names, settings: WindowSettings, k: int) ->
     return ok.drop_duplicates(subset=list(names))[list(names)].to_numpy(dtype=float)[:k]
 
 
-def _local_box(problem):
-    from .refine import thesis_box
-
-    tl, tu = thesis_box(problem)
-    return np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
-
-
 def own_starts(table: pd.DataFrame, names, problem, settings: WindowSettings, k: int) -> np.ndarray:
     """The k best distinct points of a run by the local search's merit (payload within the constraints first)."""
     if k <= 0 or table.empty:
@@ -247,10 +240,10 @@ def _search(problem, directory: Path, name: str, starts, budget: int, settings: 
             seed: int, predict=()) -> pd.DataFrame:
     """Local searches from each start (rows), written to ``refine_<name>.csv``; resumable through a memo.
     ``predict[i]``: start i is another launch time's ascent: its node is corrected first (local.correct_node)."""
-    from .refine import LocalMemo
+    from .refine import LocalMemo, local_box
 
     memo = LocalMemo(problem, directory / f"refine_{name}.partial.csv", key)
-    lower, upper = _local_box(problem)
+    lower, upper = local_box(problem)
     logs = []
     for i, x0 in enumerate(starts):
         r = local_search(problem, x0, lower, upper, method=settings.local_method, budget=budget,

@@ -22,19 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from ..campaign.local import METHODS, SmoothTarget, local_search, within
+from ..campaign.refine import local_box
 
 FIXED_CASES = Path(__file__).resolve().parents[2] / "tests" / "data" / "launch_window_2e152c0"
 #: (name, launch time of the problem [s], launch time whose selection starts it [s])
 CASES = (("+3600 from the +1800 selection", 3600, 1800), ("-7200 from the -3600 selection", -7200, -3600),
          ("0 from its own selection", 0, 0), ("-1800 from its own selection", -1800, -1800))
-
-
-def local_box(problem):
-    """The local search's box: the run's bounds joined with thesis Tables 8.13-8.14 (the refinement's box)."""
-    from ..campaign.refine import thesis_box
-
-    tl, tu = thesis_box(problem)
-    return np.minimum(problem.lower, tl), np.maximum(problem.upper, tu)
 
 
 def convergence(log, target, limits, checkpoints):
