@@ -799,5 +799,6 @@ def blend_next_phase(t, x, u_held, share, phase, params, gnc, veh, ev, u_new):
     :func:`gnc_update`, into ev.u_c; :func:`blend_commands`). The commands vector stays this phase's. The Drake
     Diagram's call; the fast path's loop makes the same two calls itself, so that it links one gnc_update."""
     following = phase + 1
-    gnc_update(t, x, u_held, following, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+    # np.bool_(False), typed bool: the constant False would compile a gnc_update of its own (Literal[bool])
+    gnc_update(t, x, u_held, following, params, gnc, veh, ev, np.bool_(False), ev.u_c, ev.c_c)
     blend_commands(share, following, ev.u_c, u_new)

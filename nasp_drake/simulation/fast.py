@@ -246,6 +246,7 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
     t = 0.0
     energy_rule = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY
     mark_time, mark_deficit = -1.0, 0.0  # robust law 14's progress check (chain.energy_pull_up_phase)
+    not_evaluated = np.bool_(False)  # typed bool, not Literal[bool]: one compiled gnc_update (see its second call)
     for i in range(n_steps):
         if i % steps_per_update == 0:
             # ev holds the post-step evaluation at (x, u_applied): the instant's own when u_applied == u. Either way
@@ -268,8 +269,10 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
             gnc_update(t, x, u, phase, params, gnc, veh, ev, evaluated, u_new, cmd)
             share = phase_switch_share(t, x, u, phase, params, gnc, veh, ev)
             if share > 0.0:  # robust law 16: the next phase begins inside the coming period
-                # chain.blend_next_phase's two calls, here: a second caller of gnc_update would compile it again
-                gnc_update(t, x, u, phase + 1, params, gnc, veh, ev, False, ev.u_c, ev.c_c)
+                # chain.blend_next_phase's two calls, here: a second caller of gnc_update would compile it again.
+                # not_evaluated, not the constant False: numba compiles a call with a constant argument as a
+                # specialisation of its own (Literal[bool]), a second copy of the whole chain (about 20 s)
+                gnc_update(t, x, u, phase + 1, params, gnc, veh, ev, not_evaluated, ev.u_c, ev.c_c)
                 blend_commands(share, phase + 1, ev.u_c, u_new)
             copy_into(u, u_new)
             for k in range(u.shape[0]):
