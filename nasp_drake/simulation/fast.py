@@ -271,7 +271,7 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
             if share > 0.0:  # robust law 16: the next phase begins inside the coming period
                 # chain.blend_next_phase's two calls, here: a second caller of gnc_update would compile it again.
                 # not_evaluated, not the constant False: numba compiles a call with a constant argument as a
-                # specialisation of its own (Literal[bool]), a second copy of the whole chain (about 20 s)
+                # specialisation of its own (Literal[bool]), a second copy of the whole chain (docs/speed.md)
                 gnc_update(t, x, u, phase + 1, params, gnc, veh, ev, not_evaluated, ev.u_c, ev.c_c)
                 blend_commands(share, phase + 1, ev.u_c, u_new)
             copy_into(u, u_new)
