@@ -1,6 +1,6 @@
 """Launch-window campaign by continuation (thesis chapter 8): independent seeds, each a chain of launch times built
 outward from t0 = 0 (global MOEA/D search seeded by the inner neighbour, Sobol sample, local search on the smooth
-problem, inward pass, optionally a second outward pass), then the report (Table 8.15 per seed and median,
+problem, inward pass, optionally a second outward pass and a mirror pass), then the report (Table 8.15 per seed and median,
 Table 8.16, Fig 8.26, convergence).
 
     python -m nasp_drake.window --config results/launch_window/window.toml --out runs/window
@@ -13,7 +13,8 @@ population, generations, seeds, launch_times, masses, control law, failure rule,
 table: sobol, local_method (slsqp, cobyqa, cmaes, compass; docs/local_search.md says how they compare),
 local_budget, local_starts, inward_budget, continuation, seed_population, node_tolerance_deg,
 inclination_tolerance_deg, apogee_guard_km, refine_seed, outward_budget (a second outward pass),
-select_with_guard (accurate only with the apogee guard met). The method: nasp_drake/campaign/window.py.
+mirror_budget (a pass from the opposite launch time's selection), select_with_guard (accurate only with the apogee
+guard met). The method: nasp_drake/campaign/window.py.
 Ctrl-C stops it; every finished stage is kept and the same command continues from there.
 """
 

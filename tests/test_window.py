@@ -80,3 +80,38 @@ def test_a_second_outward_pass_and_the_guarded_selection(tmp_path):
         table = flown_points(out / f"t0_{r['launch_time_s']:g}s" / "seed_100")
         best = table[within_tolerances(table, guarded)]["exact_orbit_payload_kg"].max()
         assert r["exact_orbit_payload_kg"] == best
+
+
+@pytest.mark.slow
+def test_the_mirror_pass_starts_from_the_opposite_launch_time_with_the_deviation_reversed(tmp_path):
+    from nasp_drake.campaign.window import WindowSettings, flown_points, within_tolerances
+    from nasp_drake.window import main
+
+    config = tmp_path / "w.toml"
+    config.write_text(TINY.replace("seeds = [100, 200]", "seeds = [100]")
+                      .replace("launch_times = [0.0, 600.0]", "launch_times = [0.0, 600.0, -600.0]")
+                      + "mirror_budget = 6\n")
+    out = tmp_path / "run"
+    assert main(["--config", str(config), "--out", str(out), "--quiet"]) == 0
+    assert not (out / "t0_0s" / "seed_100" / "refine_mirror.csv").exists()  # t0 = 0 is its own mirror
+    settings = WindowSettings()
+    searched = 0
+    for t0 in (600, -600):  # in this order (outward order): +600 s from -600 s as it was before its own mirror search
+        here = out / f"t0_{t0}s" / "seed_100"
+        table = flown_points(out / f"t0_{-t0}s" / "seed_100")
+        if t0 == 600:
+            table = table[table["stage"] != "refine_mirror"]
+        ok = table[within_tolerances(table, settings)]
+        if ok.empty:  # no start where the opposite launch time has no selection
+            assert (here / "refine_mirror.none").exists() and not (here / "refine_mirror.csv").exists()
+            continue
+        opposite = ok.loc[ok["exact_orbit_payload_kg"].idxmax()]
+        first = pd.read_csv(here / "refine_mirror.csv").iloc[0]
+        # the first ascent flown is the opposite launch time's selection with delta_i0 reversed, the rest the same
+        # (to the rounding of the local search's unit box)
+        assert opposite["delta_i0_deg"] != 0.0
+        assert first["delta_i0_deg"] == pytest.approx(-opposite["delta_i0_deg"], rel=1e-12, abs=1e-12)
+        for name in ("gamma_1_deg", "alpha_2_deg", "pull_up_altitude_km", "steepness", "x_half"):
+            assert first[name] == pytest.approx(opposite[name], rel=1e-12, abs=1e-12)
+        searched += 1
+    assert searched >= 1

@@ -23,6 +23,10 @@ At each launch time of a chain:
 5. with ``outward_budget`` > 0, a **second outward pass**: each launch time but 0, outward from 0, is searched again
    from its inner neighbour's selection as the inward pass left it, so that a better family found farther in
    travels back out.
+6. with ``mirror_budget`` > 0, a **mirror pass**: each launch time but 0, outward from 0, is searched again from the
+   same seed's selection at the opposite launch time -t0 with its initial inclination deviation reversed (a launch
+   earlier by t moves the node the other way by as much), node predicted first, and from its inner neighbour's
+   selection where the mirror pass moved that one, so a family one side of the window found travels to the other.
 
 With ``select_with_guard`` an ascent counts as accurate only with the apogee guard met as well (its apogee at
 least ``apogee_guard_km`` above 120 km at the crossing), for the selection, the continuation starts and the seeded
@@ -31,8 +35,9 @@ ascent stops reaching 120 km.
 
 The selection of a launch time and seed is its feasible ascent (strict rule) with the most exact-orbit payload
 within the tolerances. Every stage writes its result as it finishes (generation files and checkpoint, then
-``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``, ``refine_outward.csv``; a local search in flight
-keeps its flown points in ``*.partial.csv``), so the same command continues an interrupted campaign where it stopped.
+``refine_sobol.csv``, ``refine_local.csv``, ``refine_inward.csv``, ``refine_outward.csv``, ``refine_mirror.csv``; a
+local search in flight keeps its flown points in ``*.partial.csv``), so the same command continues an interrupted
+campaign where it stopped.
 """
 
 from __future__ import annotations
@@ -79,6 +84,11 @@ class WindowSettings:
     #: ascents of the second outward pass's local search (0: none): after the inward pass, each launch time but 0 is
     #: searched again, outward from 0, from its inner neighbour's selection as the inward pass left it
     outward_budget: int = 0
+    #: ascents of the mirror pass's local searches (0: none): after the second outward pass, each launch time but 0,
+    #: outward from 0, is searched again from the same seed's selection at the opposite launch time (-t0) with its
+    #: initial inclination deviation delta_i0 reversed, and from its inner neighbour's selection where the mirror pass
+    #: moved that one
+    mirror_budget: int = 0
     #: whether an ascent counts as accurate (selection, continuation starts, seeded population) only with its apogee
     #: at least apogee_guard_km above 120 km at the crossing, the guard the local search keeps (off the cliff)
     select_with_guard: bool = False
@@ -86,7 +96,7 @@ class WindowSettings:
     def check(self):
         ints = {"sobol": (0, 100_000), "local_budget": (1, 1_000_000), "local_starts": (0, 100), "root_starts": (1, 100),
                 "inward_budget": (0, 1_000_000), "seed_population": (0, 100_000), "refine_seed": (0, 2**32 - 1),
-                "outward_budget": (0, 1_000_000)}
+                "outward_budget": (0, 1_000_000), "mirror_budget": (0, 1_000_000)}
         for name, (lo, hi) in ints.items():
             v = getattr(self, name)
             if not (isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi):
@@ -252,7 +262,7 @@ def _search(problem, directory: Path, name: str, starts, budget: int, settings: 
         logs.append(r.log.assign(local_start=i))
     (directory / f"refine_{name}.partial.csv").unlink(missing_ok=True)
     if not logs:  # nothing to start from (no neighbour's selection): recorded, so that a rerun does not ask again
-        atomic_write(directory / f"refine_{name}.none", "no start: the neighbour has no selection\n")
+        atomic_write(directory / f"refine_{name}.none", "no start: the launch time it starts from has no selection\n")
         return pd.DataFrame()
     table = pd.concat(logs, ignore_index=True)
     atomic_write(directory / f"refine_{name}.csv", table.to_csv(index=False))
@@ -285,6 +295,22 @@ def _inner_selection(root: Path, t0: float, times, seed: int, problem, settings:
     return []
 
 
+def _mirror_start(root: Path, t0: float, times, seed: int, problem, settings: WindowSettings) -> list:
+    """[the same seed's selection at -t0 with delta_i0 reversed] in the problem's layout; [] where -t0 is not a launch
+    time of the campaign or has no selection. A launch earlier by t needs the node moved the other way by what the
+    Earth turns in t (thesis 8.3.2): the opposite initial inclination deviation of eq. 5.26, the same longitudinal
+    ascent and sigmoid shape (b, x_1/2). It is not exact (the Earth's rotation adds to a heading north of the target
+    and takes from one south of it): the node predictor (local.correct_node) moves it onto the node first."""
+    if -t0 not in [float(t) for t in times] or "delta_i0_deg" not in problem.names:
+        return []
+    chosen = selection(run_dir(root, -t0, seed), problem.names, settings)
+    if chosen is None:
+        return []
+    x = chosen[list(problem.names)].to_numpy(dtype=float).copy()
+    x[list(problem.names).index("delta_i0_deg")] *= -1.0
+    return [x]
+
+
 def _search_again(config, problem, directory: Path, name: str, starts, budget: int, settings: WindowSettings,
                   seed: int, tick, what: str):
     """A later pass's local searches from other launch times' selections (their nodes predicted first)."""
@@ -305,7 +331,9 @@ def planned_ascents(config, settings: WindowSettings) -> int:
     root = config.population * (config.generations + 1) + settings.sobol + settings.root_starts * settings.local_budget
     inward = sum(len(outer_neighbours(t, times)) for t in times) * settings.inward_budget
     outward = (len(times) - 1) * settings.outward_budget
-    return len(config.seeds) * ((len(times) - 1) * per_run + root + (inward + outward if settings.continuation else 0))
+    mirror = (len(times) - 1) * 2 * settings.mirror_budget
+    return len(config.seeds) * ((len(times) - 1) * per_run + root
+                                + (inward + outward + mirror if settings.continuation else 0))
 
 
 def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=print) -> list[dict]:
@@ -379,6 +407,20 @@ def run_chain(config, settings: WindowSettings, seed: int, progress=None, say=pr
             problem = load_problem(directory)
             _search_again(config, problem, directory, "outward", _inner_selection(root, t0, times, seed, problem, settings),
                           settings.outward_budget, settings, int(seed) + 2000, tick, f"t0={t0:g}s seed={seed} outward")
+    if settings.continuation and settings.mirror_budget > 0:
+        for t0 in times[1:]:  # outward from 0: -t0 before t0 is searched, so a find travels to both sides
+            directory = run_dir(root, t0, seed)
+            if _done(directory, "mirror"):
+                continue
+            problem = load_problem(directory)
+            starts = _mirror_start(root, t0, times, seed, problem, settings)
+            inner = inner_neighbour(t0, times)
+            if inner is not None and inner != 0.0:
+                moved = selection(run_dir(root, inner, seed), problem.names, settings)
+                if moved is not None and moved["stage"] == "refine_mirror":  # the mirror pass moved it: carry it out
+                    starts.append(moved[list(problem.names)].to_numpy(dtype=float))
+            _search_again(config, problem, directory, "mirror", starts, settings.mirror_budget, settings,
+                          int(seed) + 3000, tick, f"t0={t0:g}s seed={seed} mirror")
     return [summary_row(run_dir(root, t0, seed), t0, seed, settings) for t0 in times]
 
 
@@ -424,7 +466,7 @@ def _identity(config, settings: WindowSettings) -> dict:
 
 
 #: [window] settings added after campaigns were made, with the default that does what was done before them
-_LATER = {"outward_budget": 0, "select_with_guard": False}
+_LATER = {"outward_budget": 0, "select_with_guard": False, "mirror_budget": 0}
 
 
 def check_same_campaign(root: Path, config, settings: WindowSettings):
