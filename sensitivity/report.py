@@ -366,10 +366,10 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
     margin and node room. The selection itself is among them."""
     from nasp_drake.gnc.decision import Decision
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
+    from nasp_drake.campaign.window import REFINE_STAGES
     # refine_*.csv.gz: the committed copies of a launch-window campaign's local searches (results/launch_window)
-    files = [sel.run_dir / n for n in ("front.csv", "front_global.csv", "refine_local.csv", "refine_sobol.csv",
-                                       "refine_inward.csv", "refine_outward.csv", "refine_local.csv.gz",
-                                       "refine_inward.csv.gz", "refine_outward.csv.gz")]
+    files = [sel.run_dir / n for n in ("front.csv", "front_global.csv", *(f"refine_{s}.csv" for s in REFINE_STAGES),
+                                       *(f"refine_{s}.csv.gz" for s in REFINE_STAGES if s != "sobol"))]
     files += sorted((sel.run_dir / "generations").glob("*.csv"))
     frames = []
     for f in files:

@@ -174,6 +174,10 @@ def test_feasible_candidates_filter_deduplicate_and_sort_by_payload(tmp_path):
         tmp_path / "front.csv", index=False)
     assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=10)["payload_kg"]) == [5500.0]
     assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=10, front_only=False)["payload_kg"]) == [5500.0, 5000.0]
+    # every stage of a launch-window run counts, the mirror pass's committed (gzipped) log too
+    front.iloc[[0]].assign(gamma_1_deg=19.8, payload_kg=7000.0).to_csv(tmp_path / "refine_mirror.csv.gz", index=False)
+    table = R.feasible_candidates(sel, 0.25, 0.1, limit=10, front_only=False)
+    assert list(table["payload_kg"]) == [7000.0, 5500.0, 5000.0] and table["source"][0] == "refine_mirror.csv.gz"
 
 
 def _refused(capsys, argv, *needles):

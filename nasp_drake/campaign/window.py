@@ -56,6 +56,10 @@ from ..runtime.records import atomic_write
 from .local import METHODS, SmoothTarget, local_search, merit
 from .pareto import feasible_mask
 
+#: the stages of a run after its global search, each written as refine_<stage>.csv (the committed campaign keeps
+#: all but the Sobol sample gzipped: results/launch_window/rerun.sh); the order readers list them in
+REFINE_STAGES = ("local", "sobol", "inward", "outward", "mirror")
+
 #: ascents per second on this project's 2-core development machine in a campaign of this kind (measured by the
 #: committed campaign, results/launch_window/README.md), for the projected finish printed at the start
 ASCENTS_PER_SECOND_2_CORES = 10.0
