@@ -7,7 +7,9 @@ Measures, on examples/decision_t0_0_reaches_orbit.json (a whole ascent to 120 km
 - ``fast_s_per_ascent``: the fast path (one core), minimum of ``--repeats`` warm runs;
 - ``drake_s_per_ascent``: the same ascent through the Drake Diagram and our RK4 simulator;
 - ``batch_ascents_per_s``: a batch of ``--batch`` ascents (the example with jittered gamma nodes, so
-  the lengths differ) on all cores, and the ratio to the same batch on one thread;
+  the lengths differ) on all cores, and the ratio to the same batch on one thread; the two are flown in
+  alternation ``--repeats`` times and the minimum wall time of each is used (every repeat's times and ratio are
+  in ``batch_wall_s_*`` and ``batch_speedups_by_repeat``);
 - ``plant_floor_s_per_ascent``: the plant's share, the example's own RK4 steps and post-step evaluations
   replayed at its flown states and actuator commands, without the G&C chain (the cost any closed-loop
   ascent of this model with this integrator pays); ``fast_over_plant_floor`` is the ratio, and

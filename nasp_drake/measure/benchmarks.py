@@ -267,20 +267,31 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print, skip_c
     decisions = _jittered(decision, batch)
     evaluate_batch(decisions[:2], scenario, vehicle)
     threads = numba.get_num_threads()
-    say(f"batch of {batch} jittered ascents on {threads} threads ...")
+    say(f"batch of {batch} jittered ascents on {threads} threads and on 1 thread, in alternation, {repeats} times ...")
     load_batch = os.getloadavg()[0]
-    t, c = time.perf_counter(), time.process_time()
-    results = evaluate_batch(decisions, scenario, vehicle)
-    t_all, c_all = time.perf_counter() - t, time.process_time() - c
-    say(f"  {t_all:.2f} s (CPU {c_all:.2f} s); the same batch on 1 thread ...")
-    numba.set_num_threads(1)
-    try:
+    walls_all, cpus_all, walls_one, cpus_one = [], [], [], []
+    for _ in range(repeats):
         t, c = time.perf_counter(), time.process_time()
-        evaluate_batch(decisions, scenario, vehicle)
-        t_one, c_one = time.perf_counter() - t, time.process_time() - c
-    finally:
-        numba.set_num_threads(threads)
+        results = evaluate_batch(decisions, scenario, vehicle)
+        walls_all.append(time.perf_counter() - t)
+        cpus_all.append(time.process_time() - c)
+        numba.set_num_threads(1)
+        try:
+            t, c = time.perf_counter(), time.process_time()
+            evaluate_batch(decisions, scenario, vehicle)
+            walls_one.append(time.perf_counter() - t)
+            cpus_one.append(time.process_time() - c)
+        finally:
+            numba.set_num_threads(threads)
+    # the minimum of the repeats, as for the single ascent: this machine's speed moves from one minute to the next
+    i_all, i_one = int(np.argmin(walls_all)), int(np.argmin(walls_one))
+    t_all, c_all, t_one, c_one = walls_all[i_all], cpus_all[i_all], walls_one[i_one], cpus_one[i_one]
+    say(f"  {t_all:.2f} s on {threads} threads (CPU {c_all:.2f} s), {t_one:.2f} s on 1 thread (minima of {repeats})")
     out["batch_size"] = batch
+    out["batch_repeats"] = repeats
+    out["batch_wall_s_all_cores"] = walls_all
+    out["batch_wall_s_one_thread"] = walls_one
+    out["batch_speedups_by_repeat"] = [o / a for a, o in zip(walls_all, walls_one)]
     out["batch_ascents_per_s"] = batch / t_all
     out["batch_one_thread_ascents_per_s"] = batch / t_one
     out["batch_speedup_all_cores_vs_one"] = t_one / t_all
@@ -293,7 +304,8 @@ def run(batch=64, repeats=5, skip_drake=False, table_dir=None, say=print, skip_c
     out["batch_cores_used"] = c_all / t_all
     out["batch_load_average_before"] = load_batch
     out["batch_mean_steps"] = float(np.mean([r.time_s / scenario.dt_s for r in results]))
-    say(f"  {t_one:.2f} s on 1 thread: all cores / one = {out['batch_speedup_all_cores_vs_one']:.2f}")
+    say(f"  all cores / one = {out['batch_speedup_all_cores_vs_one']:.2f} (by repeat: "
+        f"{', '.join(f'{v:.2f}' for v in out['batch_speedups_by_repeat'])})")
     out["campaign_450k_hours_projected"] = 450_000 / out["batch_ascents_per_s"] / 3600.0
     if skip_cold_start:
         out["cold_start_s"] = None
