@@ -363,7 +363,13 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
                         limit: int, front_only: bool = True) -> pd.DataFrame:
     """The run's feasible points (front, refinement, generations) within the tolerances, one row per distinct
     decision vector, in decreasing payload; with ``front_only`` only those :func:`nondominated` in payload, apogee
-    margin and node room. The selection itself is among them."""
+    margin and node room. The selection itself is among them.
+
+    Where more than ``limit`` points qualify, the ``limit - limit // 2`` of most payload are kept and the other
+    ``limit // 2`` are spread evenly over the apogee-margin ranks of the rest, its largest margin included: a run
+    whose local searches crowd one family near its optimum (hundreds of points within 100 kg, a few km of margin)
+    would otherwise fill the list with that family alone, and the points with tens of km of margin, the likeliest
+    to survive the dispersions, would never be screened."""
     from nasp_drake.gnc.decision import Decision
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
     from nasp_drake.campaign.window import REFINE_STAGES
@@ -393,9 +399,17 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
         except ValueError:
             continue
         rows.append(r)
-        if len(rows) >= limit:
-            break
-    return pd.DataFrame(rows).reset_index(drop=True)
+    chosen = pd.DataFrame(rows).reset_index(drop=True)
+    if len(chosen) <= limit:
+        return chosen
+    top = limit - limit // 2
+    if limit // 2 == 0 or "apogee_margin_m" not in chosen:
+        return chosen.iloc[:limit].reset_index(drop=True)
+    rest = chosen.iloc[top:].sort_values("apogee_margin_m", kind="stable")
+    picks = np.unique(np.round(np.linspace(0, len(rest) - 1, limit // 2)).astype(int))
+    spread = rest.iloc[picks]
+    return (pd.concat([chosen.iloc[:top], spread]).sort_values("payload_kg", ascending=False, kind="stable")
+            .reset_index(drop=True))
 
 
 # ------------------------------------------------------------------ cases

@@ -180,6 +180,27 @@ def test_feasible_candidates_filter_deduplicate_and_sort_by_payload(tmp_path):
     assert list(table["payload_kg"]) == [7000.0, 5500.0, 5000.0] and table["source"][0] == "refine_mirror.csv.gz"
 
 
+def test_feasible_candidates_beyond_the_cap_keep_the_most_payload_and_spread_the_rest_over_the_apogee_margin(tmp_path):
+    d = dataclasses.replace(nominal_decision(), lateral=True, delta_i0_deg=-10.0)
+    row = {**{k: v for k, v in dataclasses.asdict(d).items() if k != "lateral"},
+           "termination_reason": "target_altitude_reached", "failed": False, "inclination_error_deg": 0.0,
+           "node_error_deg": 0.0}
+    # 40 points on a payload / apogee-margin trade-off (all nondominated): payload falls as the margin grows
+    front = pd.DataFrame([{**row, "gamma_1_deg": 18.0 + 0.05 * i, "payload_kg": 7000.0 - 50.0 * i,
+                           "apogee_margin_m": 1000.0 + 2000.0 * i} for i in range(40)])
+    front.to_csv(tmp_path / "front.csv", index=False)
+    sel = R.Selection(0.0, d, tmp_path, AscentScenario(), "")
+    table = R.feasible_candidates(sel, 0.25, 0.1, limit=10)
+    payloads = list(table["payload_kg"])
+    assert len(table) == 10 and payloads == sorted(payloads, reverse=True)
+    assert payloads[:5] == [7000.0, 6950.0, 6900.0, 6850.0, 6800.0]  # the five of most payload
+    assert table["apogee_margin_m"].max() == 79000.0  # the largest margin is screened too
+    assert table["apogee_margin_m"].is_unique
+    assert len(R.feasible_candidates(sel, 0.25, 0.1, limit=1)) == 1
+    assert list(R.feasible_candidates(sel, 0.25, 0.1, limit=1)["payload_kg"]) == [7000.0]
+    assert len(R.feasible_candidates(sel, 0.25, 0.1, limit=40)) == 40
+
+
 def _refused(capsys, argv, *needles):
     with pytest.raises(SystemExit) as exc:
         R.main(argv)
