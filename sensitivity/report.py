@@ -747,7 +747,8 @@ def write_report(out: Path, ctx: dict):
     L += ["", "## A robust selection (robust_candidates.csv)", "",
           "The run's feasible points within the tolerances that no other feasible point beats in payload, apogee "
           "margin and node room (tolerance minus |node error|) together, in decreasing payload (at most "
-          f"{ctx['max_candidates']}), "
+          f"{ctx['max_candidates']}: where more qualify, the {ctx['max_candidates'] - ctx['max_candidates'] // 2} of "
+          f"most payload and {ctx['max_candidates'] // 2} spread evenly over the apogee margin of the rest), "
           f"screened {ctx['batch']} at a time on the first {ctx['screen_draws']} draws (a candidate with more than "
           f"{screen_allowance(ctx['screen_draws'], ctx['min_probability'])} misses is dropped); the first survivor is "
           f"flown on all {ctx['draws']} draws and accepted if its probability is >= {ctx['min_probability']:g} and "
