@@ -22,12 +22,13 @@ PACKAGE = Path(nasp_drake.__file__).resolve().parent
 
 
 def _kernel_functions():
-    """(module path, function node) of every module-level function decorated with @kernel or @entry_kernel."""
+    """(module path, function node) of every module-level function decorated with @kernel, @entry_kernel or
+    @flat_kernel."""
     out = []
     for path in sorted(PACKAGE.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in tree.body:
-            if isinstance(node, ast.FunctionDef) and any(ast.unparse(d) in ("kernel", "entry_kernel")
+            if isinstance(node, ast.FunctionDef) and any(ast.unparse(d) in ("kernel", "entry_kernel", "flat_kernel")
                                                                 for d in node.decorator_list):
                 out.append((path.relative_to(PACKAGE.parent), node))
     return out
@@ -38,6 +39,33 @@ def test_the_private_numba_option_is_named_in_one_place():
     assert users == ["nasp_drake/runtime/jit.py"]
     assert jit.KERNEL_OPTIONS == {"cache": True, "_nrt": False, "forceinline": True, "no_cfunc_wrapper": True}
     assert jit.ENTRY_KERNEL_OPTIONS == {"cache": True, "_nrt": False, "no_cfunc_wrapper": True}
+    assert jit.FLAT_KERNEL_OPTIONS == {**jit.KERNEL_OPTIONS, "inline": "always"}
+
+
+def test_a_kernel_is_its_wrapperless_twin_in_compiled_code():
+    """Called from Python a kernel runs with numba's CPython wrapper; named in compiled code it is typed as its
+    twin, compiled without one, cached under its own name; both do the same."""
+    from numba import types
+
+    kernel = jit.copy_into_row
+    assert isinstance(kernel, jit.KernelDispatcher)
+    assert kernel._numba_type_ == types.Dispatcher(kernel.callee)
+    assert kernel.callee.targetoptions["no_cpython_wrapper"] is True
+    assert "no_cpython_wrapper" not in kernel.targetoptions
+    assert kernel.callee.py_func.__qualname__ == kernel.py_func.__qualname__ + jit.CALLEE_SUFFIX
+    assert kernel.callee.py_func.__code__ is kernel.py_func.__code__
+
+    @njit
+    def compiled_caller(dst, row, offset, src):
+        kernel(dst, row, offset, src)
+
+    src = np.array([1.5, -2.0, 3.25])
+    from_python, from_compiled = np.zeros((2, 5)), np.zeros((2, 5))
+    kernel(from_python, 1, 2, src)
+    compiled_caller(from_compiled, 1, 2, src)
+    assert from_python.tolist() == [[0.0] * 5, [0.0, 0.0, 1.5, -2.0, 3.25]]
+    assert np.array_equal(from_python, from_compiled)
+    assert len(kernel.callee.signatures) == 1
 
 
 def test_hot_loop_functions_are_kernels():

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..runtime.jit import copy_into, entry_kernel, kernel
+from ..runtime.jit import copy_into, entry_kernel, flat_kernel, kernel
 
 from ..model.flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
                                   FS_LATITUDE, FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH,
@@ -130,7 +130,7 @@ def energy_pull_up_phase(previous_phase, t, x, env, params, gnc, mark_time, mark
     return _ASCENT, mark_time, mark_deficit
 
 
-@kernel
+@flat_kernel
 def phase_switch_share(t, x, u_held, phase, params, gnc, veh, ev):
     """Robust law 16: the share of the coming update period flown after the next phase switch, in [0, 1).
 
@@ -206,8 +206,10 @@ W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
 #: Evaluation.trig: (angle, cos, sin) of the flight-path angle, heading, latitude, bank, -alpha, beta, then
 #: (angle, tan) of the flight-path angle and the latitude. The stage laws of one instant read the same
 #: angles many times; each is computed once (the same calls on the same angles: the same bits).
-T_GAMMA, T_CHI, T_LATITUDE, T_BANK, T_MINUS_ALPHA, T_BETA = range(0, 18, 3)
-T_TAN_GAMMA, T_TAN_LATITUDE = 18, 20
+# numpy integers, not Python ints: a compiled caller passes a Python int constant as Literal[int], and numba
+# compiles cos_sin once per distinct literal; typed slots give one compiled cos_sin and one tan_of
+T_GAMMA, T_CHI, T_LATITUDE, T_BANK, T_MINUS_ALPHA, T_BETA = (np.intp(slot) for slot in range(0, 18, 3))
+T_TAN_GAMMA, T_TAN_LATITUDE = np.intp(18), np.intp(20)
 T_SIZE = 22
 
 
@@ -343,7 +345,7 @@ def _trajectory_rates(f_v, f_gamma, f_chi, mass, speed, fs, omega, trig):
                                  fs[FS_RADIUS], cd, sd, tan_of(trig, T_TAN_LATITUDE, lat), omega)
 
 
-@kernel
+@flat_kernel
 def stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_throttle` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     env, loads, fs = ev.env, ev.loads, ev.fs
@@ -405,7 +407,7 @@ def stage_throttle(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_o
     stage_throttle_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@kernel
+@flat_kernel
 def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_trim` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     loads = ev.loads
@@ -458,7 +460,7 @@ def stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_
                                                     gnc[C.G_TVC_LIMIT])
 
 
-@kernel
+@flat_kernel
 def robust_elevon_trim(moment, loads, u_in, params, gnc, veh, point):
     """(elevon share of the trim moment [N m], its elevon deflection [rad]) of robust law 6 (trim.allocated_...).
 
@@ -493,7 +495,7 @@ def stage_trim(t, x, u_in, cmd_in, phase, params, gnc, veh, ev, u_out, cmd_out):
     stage_trim_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out)
 
 
-@kernel
+@flat_kernel
 def stage_attitude_guidance_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """The law of :func:`stage_attitude_guidance` on an evaluation (env, loads, fs) of the model at (x, u_in)."""
     env, loads, fs = ev.env, ev.loads, ev.fs
@@ -652,7 +654,7 @@ def vertical_frame_rate_in_body(x, fs, params, trig, out):
     out[2] = c02 * wi0 + c12 * wi1 + c22 * wi2
 
 
-@kernel
+@flat_kernel
 def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """Commanded body rates by NDI (eqs 6.23-6.27), gains of eq 6.50a in the ascent, 6.50b after, on an evaluation
     (env, loads, fs) of the model at (x, u_in) (the first law of :func:`stage_attitude_control`)."""
@@ -682,7 +684,7 @@ def stage_rates_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd
     cmd_out[C.C_R_CMD] = r_cmd
 
 
-@kernel
+@flat_kernel
 def stage_deflections_core(t, x, u_in, cmd_in, phase, ev, params, gnc, veh, u_out, cmd_out):
     """Elevon and rudder commands by INDI (eqs 6.28-6.34, limits 6.43), RCS coefficients in the coast (6.44-6.46), on
     an evaluation (env, loads, fs) of the model at (x, u_in) (the second law of :func:`stage_attitude_control`)."""

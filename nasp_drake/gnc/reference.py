@@ -160,7 +160,7 @@ def hermite_node_derivatives_kernel(x, y, unweighted_below, out):
         return
     for k in range(n):
         if k == 0:
-            delta_left = _secant(x, y, 0)
+            delta_left = _secant(x, y, np.intp(0))  # typed: one compiled _secant
             delta_right = delta_left
         elif k == n - 1:
             delta_left = _secant(x, y, n - 2)

@@ -36,19 +36,68 @@ re-types and re-lowers the callee at every call site and tripled the first run's
 An :data:`entry_kernel` (same rules) is compiled as a function of its own: the loops and the
 once-per-step stages (``plant_step``, ``gnc_update``) whose one call per step costs nothing next to
 their bodies, and which would otherwise be optimised again inside every caller.
+
+A :data:`flat_kernel` (same rules) has one call site below the loops: numba inlines its body into the
+caller before compiling (numba's ``inline="always"``), so no library of its own is compiled and
+optimised again in every library above it. Every kernel is a :class:`KernelDispatcher`: named in
+compiled code it is its twin compiled without numba's CPython wrapper. docs/speed.md, "The first run
+at 326b0f8's compile time", has the measurements.
 """
 
+import types as _pytypes
+
 from numba import njit
+from numba import types as _nbtypes
+from numba.core.registry import CPUDispatcher
 
 #: njit options of the hot kernels (see the module docstring)
 KERNEL_OPTIONS = {"cache": True, "_nrt": False, "forceinline": True, "no_cfunc_wrapper": True}
 #: njit options of the kernels compiled as functions of their own (entry points, once-per-step stages)
 ENTRY_KERNEL_OPTIONS = {"cache": True, "_nrt": False, "no_cfunc_wrapper": True}
+#: njit options of the kernels numba inlines into their callers before compiling (no library of their own)
+FLAT_KERNEL_OPTIONS = {**KERNEL_OPTIONS, "inline": "always"}
+#: suffix of the qualified name of a kernel's twin for compiled callers (its own entries in numba's cache)
+CALLEE_SUFFIX = "__callee"
+
+
+class KernelDispatcher(CPUDispatcher):
+    """A kernel's dispatcher: called from Python it compiles as any ``njit`` function, with numba's CPython
+    wrapper (the code that unboxes each argument, for the 18-array vehicle bundle several hundred lines);
+    named in compiled code it is typed as its *twin*, the same function compiled without that wrapper, which
+    compiled callers never use. The twin is what the hot loop links: the first run compiles no wrapper for
+    the ~100 kernels below the loops (docs/speed.md, "The first run"). The twin has its own entries in
+    numba's cache (qualified name + :data:`CALLEE_SUFFIX`), so neither version is ever loaded for the
+    other."""
+
+    @property
+    def _numba_type_(self):
+        return _nbtypes.Dispatcher(self.callee)
+
+    def recompile(self):
+        super().recompile()
+        self.callee.recompile()
+
+
+def _make_kernel_decorator(options):
+    def decorate(py_func):
+        dispatcher = njit(**options)(py_func)
+        dispatcher.__class__ = KernelDispatcher
+        twin = _pytypes.FunctionType(py_func.__code__, py_func.__globals__, py_func.__name__, py_func.__defaults__,
+                                     py_func.__closure__)
+        twin.__qualname__ = py_func.__qualname__ + CALLEE_SUFFIX
+        twin.__module__, twin.__doc__ = py_func.__module__, py_func.__doc__
+        dispatcher.callee = njit(**options, no_cpython_wrapper=True)(twin)
+        return dispatcher
+    return decorate
+
 
 #: decorator: ``@kernel`` on a module-level function that allocates nothing and returns no array
-kernel = njit(**KERNEL_OPTIONS)
+kernel = _make_kernel_decorator(KERNEL_OPTIONS)
 #: decorator: ``@entry_kernel``, the same rules, not inlined into its callers
-entry_kernel = njit(**ENTRY_KERNEL_OPTIONS)
+entry_kernel = _make_kernel_decorator(ENTRY_KERNEL_OPTIONS)
+#: decorator: ``@flat_kernel``, the same rules, for a kernel with one call site below the hot loop: numba
+#: inlines its body into the caller before compiling, so it is never compiled as a library of its own there
+flat_kernel = _make_kernel_decorator(FLAT_KERNEL_OPTIONS)
 
 
 @kernel

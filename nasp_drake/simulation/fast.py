@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from numba.extending import overload
 
-from ..runtime.jit import copy_into, copy_into_row, entry_kernel, kernel
+from ..runtime.jit import copy_into, copy_into_row, entry_kernel, flat_kernel, kernel
 
 from ..model import budget as B
 from ..gnc import layout as C
@@ -90,7 +90,7 @@ def state_derivative(x, u, params, veh, env, point, loads, out):
     M.plant_derivatives(x, u, env, params, veh, point, loads, out)
 
 
-@kernel
+@flat_kernel
 def rk4_step(x, u, dt, params, veh, work, x_new, budget, env_x, point_x, loads_x):
     """One classical RK4 step of the plant with the actuators u held (work: a StepScratch); the delta-V
     budget integrals ``budget`` (budget.B_*) advance with the same stages and weights.
@@ -160,8 +160,8 @@ def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_eve
     work, x_new, ev, log, budget = scratch.step, scratch.x_new, scratch.evaluation, record.log, record.budget
     env, loads, point = ev.env, ev.loads, ev.point
     log[0, LOG_T] = 0.0
-    copy_into_row(log, 0, LOG_X, x)
-    k_log = 1
+    copy_into_row(log, np.intp(0), np.intp(LOG_X), x)
+    k_log = np.intp(1)
     code = RUNNING
     steps = 0
     evaluate_at(x, u, params, veh, env, point, loads)
@@ -172,7 +172,7 @@ def _open_loop_steps(x, u, dt, n_steps, params, veh, termination_limits, log_eve
         code = plant_step(x, u, t, dt, params, veh, work, x_new, env, point, loads, budget, termination_limits)
         if code != RUNNING or steps % log_every == 0:
             log[k_log, LOG_T] = t
-            copy_into_row(log, k_log, LOG_X, x)
+            copy_into_row(log, k_log, np.intp(LOG_X), x)
             k_log += 1
         if code != RUNNING:
             break
@@ -242,7 +242,7 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
     phase = C.PHASE_ASCENT
     code = RUNNING
     steps = 0
-    k_log = 0
+    k_log = np.intp(0)  # typed, not Literal[int](0): one compiled _log_row
     t = 0.0
     energy_rule = gnc[C.G_CONTROL_LAW] == C.LAW_ROBUST and gnc[C.G_PULL_UP_RULE] == C.RULE_ENERGY
     mark_time, mark_deficit = -1.0, 0.0  # robust law 14's progress check (chain.energy_pull_up_phase)
@@ -298,7 +298,9 @@ def closed_loop_steps(x, u, dt, n_steps, steps_per_update, params, gnc, veh, ter
 @kernel
 def _log_row(log, k, t, x, u, cmd, budget):
     log[k, LOG_T] = t
-    copy_into_row(log, k, LOG_X, x)
-    copy_into_row(log, k, LOG_U, u)
-    copy_into_row(log, k, LOG_CMD, cmd)
-    copy_into_row(log, k, LOG_BUDGET, budget)
+    # the offsets as typed integers, not Literal[int]: numba compiles a call with a constant argument as a
+    # specialisation of its own (docs/speed.md, "The first run"); one compiled copy_into_row serves all four
+    copy_into_row(log, k, np.intp(LOG_X), x)
+    copy_into_row(log, k, np.intp(LOG_U), u)
+    copy_into_row(log, k, np.intp(LOG_CMD), cmd)
+    copy_into_row(log, k, np.intp(LOG_BUDGET), budget)

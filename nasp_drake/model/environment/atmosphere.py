@@ -255,8 +255,8 @@ def _upper_kernel(z):
     s = (z - _UPPER_Z0) * _UPPER_INV_STEP
     k = min(int(s), _UPPER_LAST - 1)
     u = s - k
-    p = np.exp(_hermite(_UPPER, k, u, _UPPER_STEP, 0))
-    rho = np.exp(_hermite(_UPPER, k, u, _UPPER_STEP, 3))
+    p = np.exp(_hermite(_UPPER, k, u, _UPPER_STEP, np.intp(0)))  # typed rows: one compiled _hermite
+    rho = np.exp(_hermite(_UPPER, k, u, _UPPER_STEP, np.intp(3)))
     m = rho * N_AVOGADRO * K_BOLTZMANN * t_k / p  # sum n_i M_i / sum n_i
     a = np.sqrt(GAMMA * R_STAR * t_k / m)
     return t_k, p, rho, a, m
@@ -319,7 +319,9 @@ def _frozen_fingerprint():
 # a regenerated .npz would be ignored until this file changes. On a mismatch, recompile()
 # drops each kernel's cache entries (and recompiles those already compiled), callees first.
 _KERNELS_USING_TABLE = (_upper_kernel, us76_full_kernel, us76_kernel, _us76_rows, _frozen_fingerprint)
-if _frozen_fingerprint() != _fingerprint(_UPPER):  # pragma: no cover - only after regenerating the table
+_UPPER_READONLY = _UPPER.view()
+_UPPER_READONLY.flags.writeable = False  # typed as the frozen global is (read-only): one compiled _fingerprint
+if _frozen_fingerprint() != _fingerprint(_UPPER_READONLY):  # pragma: no cover - only after regenerating the table
     for _kernel in _KERNELS_USING_TABLE:
         _kernel.recompile()
 

@@ -25,7 +25,7 @@ side force is kept here (it is the same lever arm).
 import numpy as np
 from numba.extending import register_jitable
 
-from ...runtime.jit import kernel
+from ...runtime.jit import flat_kernel, kernel
 
 from ..mission import CANARD_CUTOFF_MACH
 from .bundle import (BASIC_CD, BASIC_CL, BASIC_CM, BASIC_CM_Q, BASIC_CN_BETA, BASIC_CN_P, BASIC_CN_R, BASIC_CROLL_BETA, BASIC_CROLL_P, BASIC_CROLL_R,
@@ -75,7 +75,7 @@ def aero_partial_sums(veh, point, beta, p_hat, q_hat, r_hat):
     partial[COEFF_YAW] = cyaw
 
 
-@kernel
+@flat_kernel
 def aero_total_coefficients(veh, point, mach, alpha, canard, loads):
     """Partial sums plus the canard terms (M <= 0.9) into loads[L_COEFF + COEFF_*] (eq 4.21)."""
     partial = point.partial

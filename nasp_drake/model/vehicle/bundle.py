@@ -27,33 +27,40 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from numba.extending import register_jitable
 
+from ...runtime.jit import kernel
 from .layout import COEFF_SIZE
 from .tables import AXIS_RULES, CLAMP, TableError, locate_hinted
 
 # ------------------------------------------------------------------ slots of the fused tables
+
+
+def _slots(n):
+    """0 .. n-1 as numpy integers: a compiled caller passes a Python int constant to a kernel as Literal[int], and
+    numba compiles the kernel once per distinct literal; typed slots give one compiled lookup for all of them."""
+    return tuple(np.intp(i) for i in range(n))
+
 (BASIC_CD, BASIC_CL, BASIC_CM, BASIC_CY_BETA, BASIC_CROLL_BETA, BASIC_CN_BETA, BASIC_CROLL_P, BASIC_CROLL_R, BASIC_CM_Q, BASIC_CN_P, BASIC_CN_R,
- BASIC_DCD_DALPHA, BASIC_DCL_DALPHA, BASIC_DCM_DALPHA, BASIC_SIZE) = range(15)
+ BASIC_DCD_DALPHA, BASIC_DCL_DALPHA, BASIC_DCM_DALPHA, BASIC_SIZE) = _slots(15)
 BASIC_SLOTS = ("CD_basic", "CL_basic", "Cm_basic", "CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cl_r", "Cm_q", "Cn_p",
                "Cn_r", "dCD_basic/dalpha", "dCL_basic/dalpha", "dCm_basic/dalpha")
 
-S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, S_SIZE = range(4)
+S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, S_SIZE = _slots(4)
 SURFACE_NAMES = ("elevon_left", "elevon_right", "rudder")
 (SC_CD, SC_CY, SC_CL, SC_CROLL, SC_CM, SC_CN,
  SC_DCD_DDELTA, SC_DCY_DDELTA, SC_DCL_DDELTA, SC_DCROLL_DDELTA, SC_DCM_DDELTA, SC_DCN_DDELTA,
- SC_DCD_DALPHA, SC_DCL_DALPHA, SC_DCM_DALPHA, SC_SIZE) = range(16)
+ SC_DCD_DALPHA, SC_DCL_DALPHA, SC_DCM_DALPHA, SC_SIZE) = _slots(16)
 #: table name pattern of each surface slot ({} = surface name); a surface without the table keeps zeros
 SURFACE_SLOTS = ("CD_{}", "CY_{}", "CL_{}", "Cl_{}", "Cm_{}", "Cn_{}",
                  "dCD_{}/ddelta", "dCY_{}/ddelta", "dCL_{}/ddelta", "dCl_{}/ddelta", "dCm_{}/ddelta", "dCn_{}/ddelta",
                  "dCD_{}/dalpha", "dCL_{}/dalpha", "dCm_{}/dalpha")
 
 (CA_CD, CA_CL, CA_CM, CA_DCD_DDELTA, CA_DCL_DDELTA, CA_DCM_DDELTA, CA_DCD_DALPHA, CA_DCL_DALPHA, CA_DCM_DALPHA,
- CA_SIZE) = range(10)
+ CA_SIZE) = _slots(10)
 CANARD_SLOTS = ("CD_canard", "CL_canard", "Cm_canard", "dCD_canard/ddelta", "dCL_canard/ddelta", "dCm_canard/ddelta",
                 "dCD_canard/dalpha", "dCL_canard/dalpha", "dCm_canard/dalpha")
 
-EN_CT, EN_DCT_DPHI, EN_SIZE = range(3)
+EN_CT, EN_DCT_DPHI, EN_SIZE = _slots(3)
 ENGINE_SLOTS = ("CT", "dCT/dequivalence_ratio")
 
 # axis rules (thesis Table 4.4), compile-time constants of the kernels
@@ -66,12 +73,12 @@ _PHI_MODE = AXIS_RULES["equivalence_ratio"][2]
 # ------------------------------------------------------------------ aero point (evaluation scratch)
 #: located coordinates of an evaluation (AeroPoint.index / weight / coord)
 (AP_MACH, AP_ALPHA, AP_ELEVON_LEFT, AP_ELEVON_RIGHT, AP_RUDDER, AP_CANARD_MACH, AP_CANARD_DELTA, AP_CANARD_ALPHA,
- AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = range(15)
+ AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = _slots(15)
 #: values an evaluation reuses where their argument has not changed (AeroPoint.memo): the cosine and sine of the
 #: angle of attack, the sideslip and the thrust elevation, each beside the angle it was computed at (NaN: none)
 #: angle, then the normalised body rates p b / 2V, q c / 2V, r b / 2V of the point's air data (model.aero_point_loads)
 (MEMO_ALPHA, MEMO_COS_ALPHA, MEMO_SIN_ALPHA, MEMO_BETA, MEMO_COS_BETA, MEMO_SIN_BETA, MEMO_ELEVATION,
- MEMO_COS_ELEVATION, MEMO_SIN_ELEVATION, MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, MEMO_SIZE) = range(13)
+ MEMO_COS_ELEVATION, MEMO_SIN_ELEVATION, MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, MEMO_SIZE) = _slots(13)
 
 
 class VehicleBundle(NamedTuple):
@@ -170,22 +177,23 @@ def build_bundle(bank, mass_table) -> VehicleBundle:
 
 # ------------------------------------------------------------------ kernels
 
-@register_jitable
+# the modes and hints as typed integers, not Literal[int]: one compiled locate_hinted for all axes
+@kernel
 def locate_mach(grid, mach, hint):
-    return locate_hinted(grid, mach, _MACH_MODE, 0.0, 0.0, hint)
+    return locate_hinted(grid, mach, np.intp(_MACH_MODE), 0.0, 0.0, hint)
 
 
-@register_jitable
+@kernel
 def locate_alpha(grid, alpha, hint):
-    return locate_hinted(grid, alpha, _ALPHA_MODE, _ALPHA_LO, _ALPHA_HI, hint)
+    return locate_hinted(grid, alpha, np.intp(_ALPHA_MODE), _ALPHA_LO, _ALPHA_HI, hint)
 
 
-@register_jitable
+@kernel
 def locate_clamped(grid, x, hint):
-    return locate_hinted(grid, x, CLAMP, 0.0, 0.0, hint)
+    return locate_hinted(grid, x, np.intp(CLAMP), 0.0, 0.0, hint)
 
 
-@register_jitable
+@kernel
 def bilinear(table, i0, t0, i1, t1, k):
     """table[i0.., i1.., k] interpolated as bank_lookup's 2-D case (inner axis first)."""
     lo = (1.0 - t1) * table[i0, i1, k] + t1 * table[i0, i1 + 1, k]
@@ -193,7 +201,7 @@ def bilinear(table, i0, t0, i1, t1, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@register_jitable
+@kernel
 def trilinear(table, i0, t0, i1, t1, i2, t2, k):
     """table[i0.., i1.., i2.., k] interpolated as bank_lookup's 3-D case (inner axis first)."""
     v00 = (1.0 - t2) * table[i0, i1, i2, k] + t2 * table[i0, i1, i2 + 1, k]
@@ -205,7 +213,7 @@ def trilinear(table, i0, t0, i1, t1, i2, t2, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@register_jitable
+@kernel
 def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
     """trilinear() on surface s of the [surface, mach, delta, alpha, slot] array."""
     v00 = (1.0 - t2) * surface[s, i0, i1, i2, k] + t2 * surface[s, i0, i1, i2 + 1, k]
@@ -217,14 +225,14 @@ def surface_trilinear(surface, s, i0, t0, i1, t1, i2, t2, k):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@register_jitable
+@kernel
 def point_locate(veh, point, mach, alpha, elevon_left, elevon_right, rudder):
     """Locate the shared Mach, alpha and the three surface deflections (up to 5 interval searches)."""
     point_locate_air(veh, point, mach, alpha)
     point_locate_surfaces(veh, point, elevon_left, elevon_right, rudder)
 
 
-@register_jitable
+@kernel
 def point_locate_air(veh, point, mach, alpha):
     """Locate the shared Mach and alpha (the state's coordinates)."""
     index, weight, coord = point.index, point.weight, point.coord
@@ -235,7 +243,7 @@ def point_locate_air(veh, point, mach, alpha):
     index[AP_ALPHA], weight[AP_ALPHA], coord[AP_ALPHA] = i, t, alpha
 
 
-@register_jitable
+@kernel
 def point_locate_surfaces(veh, point, elevon_left, elevon_right, rudder):
     """Locate the three surface deflections, each unless already located there (the actuators are held over a
     step: its RK4 stages locate them once)."""
@@ -251,7 +259,7 @@ def point_locate_surfaces(veh, point, elevon_left, elevon_right, rudder):
         index[AP_RUDDER], weight[AP_RUDDER], coord[AP_RUDDER] = i, t, rudder
 
 
-@register_jitable
+@kernel
 def point_locate_canard(veh, point, mach, canard, alpha):
     """Locate the canard table's coordinates (its own grids), unless already located there."""
     index, weight, coord = point.index, point.weight, point.coord
@@ -266,7 +274,7 @@ def point_locate_canard(veh, point, mach, canard, alpha):
         index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], coord[AP_CANARD_ALPHA] = i, t, alpha
 
 
-@register_jitable
+@kernel
 def alpha_beta_trig(point, alpha, beta):
     """(cos alpha, sin alpha, cos beta, sin beta), computed only where alpha or beta differ from the last call's
     on this point (the same calls on the same angles: the same bits). Every evaluation at one state has one
@@ -279,7 +287,7 @@ def alpha_beta_trig(point, alpha, beta):
     return memo[MEMO_COS_ALPHA], memo[MEMO_SIN_ALPHA], memo[MEMO_COS_BETA], memo[MEMO_SIN_BETA]
 
 
-@register_jitable
+@kernel
 def elevation_trig(point, elevation):
     """(cos, sin) of the thrust elevation, computed only where it differs from the last call's on this point:
     the actuators are held over a step, so its four RK4 stages and the post-step evaluation share them."""
@@ -290,14 +298,14 @@ def elevation_trig(point, elevation):
     return memo[MEMO_COS_ELEVATION], memo[MEMO_SIN_ELEVATION]
 
 
-@register_jitable
+@kernel
 def basic_value(veh, point, k):
     """Basic-table slot k (B_*) at the located (Mach, alpha)."""
     index, weight = point.index, point.weight
     return bilinear(veh.basic, index[AP_MACH], weight[AP_MACH], index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@register_jitable
+@kernel
 def basic_value_at_alpha(veh, point, k, alpha):
     """:func:`basic_value` at the located Mach and another ``alpha`` (the point itself is left as it is)."""
     index, weight = point.index, point.weight
@@ -305,7 +313,7 @@ def basic_value_at_alpha(veh, point, k, alpha):
     return bilinear(veh.basic, index[AP_MACH], weight[AP_MACH], i, t, k)
 
 
-@register_jitable
+@kernel
 def surface_value(veh, point, s, k):
     """Surface s (S_*), slot k (SC_*) at the located (Mach, its deflection, alpha)."""
     index, weight = point.index, point.weight
@@ -314,7 +322,7 @@ def surface_value(veh, point, s, k):
                              index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@register_jitable
+@kernel
 def surface_value_at(veh, point, s, k, deflection):
     """:func:`surface_value` at ``deflection``: the located interval when the point was located there."""
     a = AP_ELEVON_LEFT + s
@@ -326,7 +334,7 @@ def surface_value_at(veh, point, s, k, deflection):
                              index[AP_ALPHA], weight[AP_ALPHA], k)
 
 
-@register_jitable
+@kernel
 def canard_value(veh, point, k):
     """Canard slot k (CA_*) at the point's located canard coordinates (see point_locate_canard)."""
     index, weight = point.index, point.weight
@@ -334,7 +342,7 @@ def canard_value(veh, point, k):
                      weight[AP_CANARD_DELTA], index[AP_CANARD_ALPHA], weight[AP_CANARD_ALPHA], k)
 
 
-@register_jitable
+@kernel
 def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
     """Engine slot k (EN_*: C_T [m^2] or dC_T/dphi) at (M, q, phi); point keeps the intervals as hints."""
     index = point.index
@@ -345,7 +353,7 @@ def engine_value(veh, point, k, mach, dynamic_pressure, equivalence_ratio):
     return trilinear(veh.engine, i0, t0, i1, t1, i2, t2, k)
 
 
-@register_jitable
+@kernel
 def _engine_ct_at_knot(veh, i0, t0, i1, t1, j):
     """C_T [m^2] at the j-th equivalence-ratio knot of the engine table, at the located (Mach, q)."""
     if j < veh.engine_phi.size - 1:
@@ -353,7 +361,7 @@ def _engine_ct_at_knot(veh, i0, t0, i1, t1, j):
     return trilinear(veh.engine, i0, t0, i1, t1, j - 1, 1.0, EN_CT)
 
 
-@register_jitable
+@kernel
 def engine_phi_for_ct(veh, point, mach, dynamic_pressure, phi0, delta_ct, phi_max):
     """The equivalence ratio at which C_T (at this Mach and q) is C_T(phi0) + ``delta_ct`` [m^2], in [0, phi_max].
 
@@ -405,7 +413,7 @@ def engine_phi_for_ct(veh, point, mach, dynamic_pressure, phi0, delta_ct, phi_ma
     return phi
 
 
-@register_jitable
+@kernel
 def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """Specific impulse [s] at (M, q, phi); point keeps the intervals as hints."""
     index = point.index
@@ -423,10 +431,10 @@ def isp_value(veh, point, mach, dynamic_pressure, equivalence_ratio):
     return (1.0 - t0) * lo + t0 * hi
 
 
-@register_jitable
+@kernel
 def mass_properties(mass_table, mass):
     """(x_cg [m], Ixx, Iyy, Izz [kg m^2]) at ``mass`` (eq 7.2, clamped), as tables.mass_lookup without an array."""
-    i, t = locate_hinted(mass_table[:, 0], mass, CLAMP, 0.0, 0.0, -1)
+    i, t = locate_hinted(mass_table[:, 0], mass, np.intp(CLAMP), 0.0, 0.0, np.intp(-1))
     return ((1.0 - t) * mass_table[i, 1] + t * mass_table[i + 1, 1],
             (1.0 - t) * mass_table[i, 2] + t * mass_table[i + 1, 2],
             (1.0 - t) * mass_table[i, 3] + t * mass_table[i + 1, 3],

@@ -15,7 +15,7 @@ import math
 
 from numba.extending import register_jitable
 
-from ...runtime.jit import entry_kernel, kernel
+from ...runtime.jit import entry_kernel, flat_kernel, kernel
 
 from ..environment.atmosphere import ALTITUDE_MAX_M, ALTITUDE_MIN_M, us76_kernel
 from ..environment.gravity import gravity_acceleration_xyz
@@ -86,15 +86,16 @@ def aero_point_loads(state, actuators, env, params, veh, point, out, air_data_he
     Everything that depends on the state and on the elevons and rudder only; the canard, engine,
     thrust-vector and RCS terms follow in :func:`engine_canard_loads`. ``air_data_held``: ``out`` and
     ``point`` already hold the air data of this state (an evaluation there with any actuators), so only
-    the surface locates and the partial sums are computed (the same arithmetic). One compiled function
-    for both: each entry kernel is optimised again in every caller that links it (the cold start).
+    the surface locates and the partial sums are computed (the same arithmetic). Its callers pass the flag as
+    a constant, so numba compiles two specialisations (Literal[bool]); measured side by side, that compiles
+    faster than one function with a typed flag (docs/speed.md, "The first run").
     """
     if not air_data_held:
         air_data(state, env, params, veh, point, out)
     surface_partial_sums(actuators, veh, point, out)
 
 
-@kernel
+@flat_kernel
 def air_data(state, env, params, veh, point, out):
     """The state's part of :func:`aero_point_loads`: air data and mass properties into ``out``, the located
     (Mach, alpha) and the normalised body rates (bundle.MEMO_P_HAT ...) into ``point``."""
@@ -143,7 +144,7 @@ def air_data(state, env, params, veh, point, out):
     out[L_IZZ] = izz
 
 
-@kernel
+@flat_kernel
 def surface_partial_sums(actuators, veh, point, out):
     """The elevons' and rudder's part of :func:`aero_point_loads` on the point's air data (:func:`air_data`)."""
     memo = point.memo
@@ -191,7 +192,7 @@ def vehicle_loads(state, actuators, env, params, veh, point, out):
     engine_canard_loads(state, actuators, params, veh, point, out)
 
 
-@kernel
+@flat_kernel
 def vehicle_loads_at_air_data(state, actuators, env, params, veh, point, out):
     """:func:`vehicle_loads` where ``out`` and ``point`` already hold the air data of ``state`` (an evaluation of
     the model there, with any actuators: see :func:`aero_point_loads`, ``air_data_held``)."""
@@ -238,7 +239,7 @@ def plant_derivatives(state, actuators, env, params, veh, point, loads, out):
     rigid_body_derivatives(state, env, loads, out)
 
 
-@kernel
+@flat_kernel
 def plant_derivatives_at_air_data(state, actuators, env, params, veh, point, loads, out):
     """:func:`plant_derivatives` where ``env``, ``loads`` and ``point`` already hold an evaluation at ``state`` with
     any actuators (the environment and the air data are the state's alone): the same numbers."""

@@ -14,13 +14,13 @@ the c.g. x_cg aft of it, so r_cg->cot = [x_cg - cot_aft_of_mrc, 0, 0] and M = r 
 import numpy as np
 from numba.extending import register_jitable
 
-from ...runtime.jit import kernel
+from ...runtime.jit import flat_kernel, kernel
 
 from ..environment.earth import G0
 from .bundle import EN_CT, engine_value, isp_value
 
 
-@kernel
+@flat_kernel
 def engine_thrust_and_mass_flow(veh, point, mach, dynamic_pressure, equivalence_ratio):
     """(thrust [N], fuel mass flow [kg/s]) from C_T and Isp of the vehicle bundle (eqs 4.22-4.23)."""
     ct = engine_value(veh, point, EN_CT, mach, dynamic_pressure, equivalence_ratio)

@@ -165,7 +165,7 @@ def locate_hinted(grid, x, mode, lower_limit, upper_limit, hint):
 def locate(grid, x, mode, lower_limit, upper_limit):
     """Interval index i and weight t with value = (1 - t) v[i] + t v[i+1] (t outside [0, 1] extrapolates), by
     the per-axis rules of thesis Table 4.4 (``mode``): :func:`locate_hinted` without a hint."""
-    return locate_hinted(grid, x, mode, lower_limit, upper_limit, -1)
+    return locate_hinted(grid, x, mode, lower_limit, upper_limit, np.intp(-1))
 
 
 # meta layout per table: [ndim, value_offset, (axis_offset, axis_length, mode) * 3]
