@@ -368,8 +368,8 @@ def feasible_candidates(sel: Selection, node_tolerance_deg: float, inclination_t
     Where more than ``limit`` points qualify, the ``limit - limit // 2`` of most payload are kept and the other
     ``limit // 2`` are spread evenly over the apogee-margin ranks of the rest, its largest margin included: a run
     whose local searches crowd one family near its optimum (hundreds of points within 100 kg, a few km of margin)
-    would otherwise fill the list with that family alone, and the points with tens of km of margin, the likeliest
-    to survive the dispersions, would never be screened."""
+    would otherwise fill the list with that family alone, and the points with tens of km of margin would never be
+    screened (results/sensitivity/README.md says which points survived)."""
     from nasp_drake.gnc.decision import Decision
     names = [f.name for f in dataclasses.fields(Decision) if f.name != "lateral"]
     from nasp_drake.campaign.window import REFINE_STAGES

@@ -68,6 +68,19 @@ def test_a_kernel_is_its_wrapperless_twin_in_compiled_code():
     assert len(kernel.callee.signatures) == 1
 
 
+def test_typed_slots_are_numpy_integers_of_the_same_values():
+    """A Python int constant reaches a kernel as Literal[int] (one compilation per value); a typed slot as int64."""
+    from numba import typeof
+
+    slots = jit.typed_slots(*range(0, 9, 3))
+    assert slots == (0, 3, 6) and all(isinstance(s, np.intp) for s in slots)
+    assert str(typeof(slots[1])) == "int64"
+    from nasp_drake.gnc import chain
+    from nasp_drake.model.vehicle import bundle
+    assert isinstance(chain.T_BETA, np.intp) and chain.T_BETA == 15 and chain.T_TAN_LATITUDE == 20
+    assert isinstance(bundle.SC_DCM_DALPHA, np.intp) and bundle.SC_SIZE == 15 and bundle.MEMO_SIZE == 12
+
+
 def test_hot_loop_functions_are_kernels():
     names = {(str(p), n.name) for p, n in _kernel_functions()}
     for expected in [("nasp_drake/simulation/fast.py", "closed_loop_steps"), ("nasp_drake/simulation/fast.py", "rk4_step"),

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..runtime.jit import copy_into, entry_kernel, flat_kernel, kernel
+from ..runtime.jit import copy_into, entry_kernel, flat_kernel, kernel, typed_slots
 
 from ..model.flight_state import (FS_ALTITUDE, FS_BANK, FS_FLIGHT_PATH_ANGLE, FS_GROUND_SPEED, FS_HEADING,
                                   FS_LATITUDE, FS_RADIUS, FS_SIZE, FS_VELOCITY_EAST, FS_VELOCITY_NORTH,
@@ -206,10 +206,9 @@ W_INERTIA, W_OMEGADOT0, W_NU, W_FRAME_RATE, W_INCREMENT, W_SIZE = range(6)
 #: Evaluation.trig: (angle, cos, sin) of the flight-path angle, heading, latitude, bank, -alpha, beta, then
 #: (angle, tan) of the flight-path angle and the latitude. The stage laws of one instant read the same
 #: angles many times; each is computed once (the same calls on the same angles: the same bits).
-# numpy integers, not Python ints: a compiled caller passes a Python int constant as Literal[int], and numba
-# compiles cos_sin once per distinct literal; typed slots give one compiled cos_sin and one tan_of
-T_GAMMA, T_CHI, T_LATITUDE, T_BANK, T_MINUS_ALPHA, T_BETA = (np.intp(slot) for slot in range(0, 18, 3))
-T_TAN_GAMMA, T_TAN_LATITUDE = np.intp(18), np.intp(20)
+# typed slots (runtime.jit.typed_slots): one compiled cos_sin and one tan_of for all the angles
+T_GAMMA, T_CHI, T_LATITUDE, T_BANK, T_MINUS_ALPHA, T_BETA = typed_slots(*range(0, 18, 3))
+T_TAN_GAMMA, T_TAN_LATITUDE = typed_slots(18, 20)
 T_SIZE = 22
 
 

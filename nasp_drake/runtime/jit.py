@@ -46,6 +46,7 @@ at 326b0f8's compile time", has the measurements.
 
 import types as _pytypes
 
+import numpy as np
 from numba import njit
 from numba import types as _nbtypes
 from numba.core.registry import CPUDispatcher
@@ -60,22 +61,32 @@ FLAT_KERNEL_OPTIONS = {**KERNEL_OPTIONS, "inline": "always"}
 CALLEE_SUFFIX = "__callee"
 
 
+def typed_slots(*slots):
+    """The slot numbers as numpy integers (``np.intp``) for module constants that compiled code passes to kernels.
+    numba types a Python ``int`` constant passed by a compiled caller as ``Literal[int]`` and compiles the callee
+    once per distinct value; typed slots give one compilation for all of them (docs/speed.md, "Writing a hot
+    kernel"). Unpack as ``A, B, SIZE = typed_slots(*range(3))``."""
+    return tuple(np.intp(s) for s in slots)
+
+
 class KernelDispatcher(CPUDispatcher):
     """A kernel's dispatcher: called from Python it compiles as any ``njit`` function, with numba's CPython
-    wrapper (the code that unboxes each argument, for the 18-array vehicle bundle several hundred lines);
-    named in compiled code it is typed as its *twin*, the same function compiled without that wrapper, which
-    compiled callers never use. The twin is what the hot loop links: the first run compiles no wrapper for
-    the ~100 kernels below the loops (docs/speed.md, "The first run"). The twin has its own entries in
-    numba's cache (qualified name + :data:`CALLEE_SUFFIX`), so neither version is ever loaded for the
-    other."""
+    wrapper (the code that unboxes each argument, over 1,000 lines of LLVM IR for a kernel that takes the
+    18-array vehicle bundle); named in compiled code it is typed as its *twin*, the same function compiled
+    without that wrapper, which compiled callers never use. The twin is what the hot loop links: the first run
+    compiles no wrapper for the kernels below the loops (docs/speed.md, "The first run at 326b0f8's compile
+    time"). The twin has its own entries in numba's cache (qualified name + :data:`CALLEE_SUFFIX`), so neither
+    version is ever loaded for the other. A dispatcher rebuilt by unpickling has no twin and is typed as
+    itself."""
 
     @property
     def _numba_type_(self):
-        return _nbtypes.Dispatcher(self.callee)
+        return _nbtypes.Dispatcher(getattr(self, "callee", self))
 
     def recompile(self):
         super().recompile()
-        self.callee.recompile()
+        if hasattr(self, "callee"):
+            self.callee.recompile()
 
 
 def _make_kernel_decorator(options):

@@ -28,39 +28,33 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ...runtime.jit import kernel
+from ...runtime.jit import kernel, typed_slots
 from .layout import COEFF_SIZE
 from .tables import AXIS_RULES, CLAMP, TableError, locate_hinted
 
 # ------------------------------------------------------------------ slots of the fused tables
-
-
-def _slots(n):
-    """0 .. n-1 as numpy integers: a compiled caller passes a Python int constant to a kernel as Literal[int], and
-    numba compiles the kernel once per distinct literal; typed slots give one compiled lookup for all of them."""
-    return tuple(np.intp(i) for i in range(n))
-
+# (typed slots: one compiled lookup for all of them, runtime.jit.typed_slots)
 (BASIC_CD, BASIC_CL, BASIC_CM, BASIC_CY_BETA, BASIC_CROLL_BETA, BASIC_CN_BETA, BASIC_CROLL_P, BASIC_CROLL_R, BASIC_CM_Q, BASIC_CN_P, BASIC_CN_R,
- BASIC_DCD_DALPHA, BASIC_DCL_DALPHA, BASIC_DCM_DALPHA, BASIC_SIZE) = _slots(15)
+ BASIC_DCD_DALPHA, BASIC_DCL_DALPHA, BASIC_DCM_DALPHA, BASIC_SIZE) = typed_slots(*range(15))
 BASIC_SLOTS = ("CD_basic", "CL_basic", "Cm_basic", "CY_beta", "Cl_beta", "Cn_beta", "Cl_p", "Cl_r", "Cm_q", "Cn_p",
                "Cn_r", "dCD_basic/dalpha", "dCL_basic/dalpha", "dCm_basic/dalpha")
 
-S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, S_SIZE = _slots(4)
+S_ELEVON_LEFT, S_ELEVON_RIGHT, S_RUDDER, S_SIZE = typed_slots(*range(4))
 SURFACE_NAMES = ("elevon_left", "elevon_right", "rudder")
 (SC_CD, SC_CY, SC_CL, SC_CROLL, SC_CM, SC_CN,
  SC_DCD_DDELTA, SC_DCY_DDELTA, SC_DCL_DDELTA, SC_DCROLL_DDELTA, SC_DCM_DDELTA, SC_DCN_DDELTA,
- SC_DCD_DALPHA, SC_DCL_DALPHA, SC_DCM_DALPHA, SC_SIZE) = _slots(16)
+ SC_DCD_DALPHA, SC_DCL_DALPHA, SC_DCM_DALPHA, SC_SIZE) = typed_slots(*range(16))
 #: table name pattern of each surface slot ({} = surface name); a surface without the table keeps zeros
 SURFACE_SLOTS = ("CD_{}", "CY_{}", "CL_{}", "Cl_{}", "Cm_{}", "Cn_{}",
                  "dCD_{}/ddelta", "dCY_{}/ddelta", "dCL_{}/ddelta", "dCl_{}/ddelta", "dCm_{}/ddelta", "dCn_{}/ddelta",
                  "dCD_{}/dalpha", "dCL_{}/dalpha", "dCm_{}/dalpha")
 
 (CA_CD, CA_CL, CA_CM, CA_DCD_DDELTA, CA_DCL_DDELTA, CA_DCM_DDELTA, CA_DCD_DALPHA, CA_DCL_DALPHA, CA_DCM_DALPHA,
- CA_SIZE) = _slots(10)
+ CA_SIZE) = typed_slots(*range(10))
 CANARD_SLOTS = ("CD_canard", "CL_canard", "Cm_canard", "dCD_canard/ddelta", "dCL_canard/ddelta", "dCm_canard/ddelta",
                 "dCD_canard/dalpha", "dCL_canard/dalpha", "dCm_canard/dalpha")
 
-EN_CT, EN_DCT_DPHI, EN_SIZE = _slots(3)
+EN_CT, EN_DCT_DPHI, EN_SIZE = typed_slots(*range(3))
 ENGINE_SLOTS = ("CT", "dCT/dequivalence_ratio")
 
 # axis rules (thesis Table 4.4), compile-time constants of the kernels
@@ -73,12 +67,12 @@ _PHI_MODE = AXIS_RULES["equivalence_ratio"][2]
 # ------------------------------------------------------------------ aero point (evaluation scratch)
 #: located coordinates of an evaluation (AeroPoint.index / weight / coord)
 (AP_MACH, AP_ALPHA, AP_ELEVON_LEFT, AP_ELEVON_RIGHT, AP_RUDDER, AP_CANARD_MACH, AP_CANARD_DELTA, AP_CANARD_ALPHA,
- AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = _slots(15)
+ AP_ENGINE_MACH, AP_ENGINE_Q, AP_ENGINE_PHI, AP_ISP_MACH, AP_ISP_Q, AP_ISP_PHI, AP_SIZE) = typed_slots(*range(15))
 #: values an evaluation reuses where their argument has not changed (AeroPoint.memo): the cosine and sine of the
 #: angle of attack, the sideslip and the thrust elevation, each beside the angle it was computed at (NaN: none)
 #: angle, then the normalised body rates p b / 2V, q c / 2V, r b / 2V of the point's air data (model.aero_point_loads)
 (MEMO_ALPHA, MEMO_COS_ALPHA, MEMO_SIN_ALPHA, MEMO_BETA, MEMO_COS_BETA, MEMO_SIN_BETA, MEMO_ELEVATION,
- MEMO_COS_ELEVATION, MEMO_SIN_ELEVATION, MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, MEMO_SIZE) = _slots(13)
+ MEMO_COS_ELEVATION, MEMO_SIN_ELEVATION, MEMO_P_HAT, MEMO_Q_HAT, MEMO_R_HAT, MEMO_SIZE) = typed_slots(*range(13))
 
 
 class VehicleBundle(NamedTuple):
